@@ -60,12 +60,13 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
       break;
     }
     case ParamCommand::write: {
+      // The lock first: a locked drive answers `locked` before anything else (docs/security.md).
+      if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
       const auto i = params::index_of_raw_id(q.arg0);
       if (!i) {
         r.status = ParamStatus::unknown_id;
         break;
       }
-      if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
       if ((r.status = params::check_range(*i, q.value)) != ParamStatus::ok) break;
       const bool running = loop_.params().get<params::ParamId::controller>() != 0;
       if ((params::kParamTable[*i].flags & params::kFlagStopToChange) && running && q.value != loop_.params().raw[*i]) {

@@ -12,6 +12,7 @@
 //   13 ROLLBACK  seq                          93 seq st 00 generation(u32)   back to the set before the last commit
 //   14 DISCARD   seq                          94 seq st 00 generation(u32)   staged := active
 //   20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1 run, 2 reset)
+//   anything else                             80 seq 06 (malformed)          so a host newer than the drive is told
 //
 // e.g. stage nn_lambda (id 20) = 600.0 (Q16: 0x02580000) and commit it on node 1:
 //   cansend vcan0 601#1101140000580200 ; cansend vcan0 601#1202
@@ -40,6 +41,8 @@ enum class ParamCommand : std::uint8_t {
   mode = 0x20,
 };
 inline constexpr std::uint8_t kResponseFlag = 0x80;
+// The answer to a command the drive does not know: command byte 0x80, status malformed.
+inline constexpr std::uint8_t kUnknownCommandResponse = kResponseFlag;
 
 // DESCRIBE fields: 0 header (id, frac_bits, flags, name length), 1 min, 2 max, 3 default,
 // 16 + k: 4 characters of the name from 4k, 32 + k: 4 characters of the unit from 4k.
@@ -145,9 +148,13 @@ constexpr void encode(const ParamResponse& r, std::uint8_t* out) {
 
 constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, ParamResponse& r) {
   if (length != kParamFrameLength) return DecodeError::wrong_length;
-  if ((in[0] & kResponseFlag) == 0 || !known_command(static_cast<std::uint8_t>(in[0] & ~kResponseFlag)) ||
-      in[2] > static_cast<std::uint8_t>(params::ParamStatus::inconsistent))
+  if ((in[0] & kResponseFlag) == 0 || in[2] > static_cast<std::uint8_t>(params::ParamStatus::inconsistent))
     return DecodeError::bad_value;
+  if (in[0] == kUnknownCommandResponse) {
+    if (in[2] != static_cast<std::uint8_t>(params::ParamStatus::malformed)) return DecodeError::bad_value;
+  } else if (!known_command(static_cast<std::uint8_t>(in[0] & ~kResponseFlag))) {
+    return DecodeError::bad_value;
+  }
   r = ParamResponse{in[0], in[1], static_cast<params::ParamStatus>(in[2]), in[3], get_u32(in + 4)};
   return DecodeError::none;
 }

@@ -2,8 +2,11 @@
 // every fault of the protocol is counted and handled as docs/hil.md says.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <memory>
+#include <vector>
 
 #include "fake_bus.hpp"
 #include "hil/firmware_node.hpp"
@@ -174,6 +177,41 @@ TEST(HilNodes, AGainChangedOverCanMidRunLandsOnASampleBoundary) {
   EXPECT_EQ(rig.fw->counters().param_requests, 2u);
   // A malformed request is answered with `malformed`, nothing changes.
   EXPECT_EQ(send_request({protocol::ParamCommand::write, 3, 99, 0, 1}).status, params::ParamStatus::unknown_id);
+}
+
+// Found by the fuzz target (tests/fuzz/regressions/response_code_as_request_is_unknown): a
+// response code sent as a request (0xA0 = MODE | 0x80) was answered as a malformed MODE, and an
+// unknown command's answer (0x80) did not decode with the protocol's own decoder. Every frame on
+// the request id gets one answer that decodes: the command echoed when known, 0x80 otherwise.
+TEST(HilNodes, EveryRequestFrameGetsOneAnswerThatDecodes) {
+  Rig rig(scenario_set(1, params::Scenario::step5));
+  const auto answer = [&](std::initializer_list<std::uint8_t> bytes) {
+    hal::CanFrame f{};
+    f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
+    f.length = static_cast<std::uint8_t>(bytes.size());
+    std::copy(bytes.begin(), bytes.end(), f.data.begin());
+    rig.fw->on_frame(f, 0);
+    std::vector<protocol::ParamResponse> answers;
+    hal::CanFrame in;
+    while (rig.bus.plant.receive(in)) {
+      if (in.id != protocol::frame_id(protocol::kParamResponseBase, 1)) continue;
+      protocol::ParamResponse r{};
+      EXPECT_EQ(protocol::decode(in.data.data(), in.length, r), protocol::DecodeError::none) << int(in.data[0]);
+      answers.push_back(r);
+    }
+    EXPECT_EQ(answers.size(), 1u);
+    return answers.empty() ? protocol::ParamResponse{} : answers[0];
+  };
+  for (std::uint8_t unknown : {0x00, 0x7F, 0xA0, 0x91, 0xFF}) {
+    const auto r = answer({unknown, 0x42});
+    EXPECT_EQ(r.command, protocol::kUnknownCommandResponse) << int(unknown);
+    EXPECT_EQ(r.seq, 0x42);
+    EXPECT_EQ(r.status, params::ParamStatus::malformed);
+  }
+  const auto short_write = answer({0x11, 0x43, 0x3C});  // known, too short: echoed
+  EXPECT_EQ(short_write.command, 0x91);
+  EXPECT_EQ(short_write.status, params::ParamStatus::malformed);
+  EXPECT_EQ(answer({}).command, protocol::kUnknownCommandResponse);
 }
 
 }  // namespace

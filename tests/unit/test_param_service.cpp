@@ -163,6 +163,39 @@ TEST(ParamService, UnauthorizedWritesAreRejectedEveryTime) {
   refused_and_unchanged(10'001 + config.inactivity_timeout_ms + 1, "expired unlock");
 }
 
+// Found by the fuzz target (tests/fuzz/regressions/locked_write_unknown_id_answers_locked): a
+// locked drive answered `unknown_id` to a write of an unknown id, i.e. checked the request before
+// the lock. The lock comes first (docs/security.md): every gated command answers `locked`.
+TEST(ParamService, ALockedDriveAnswersLockedBeforeLookingAtTheRequest) {
+  security::UnlockSession lock(security::build_time_key(), 1);
+  MemoryEpochStore epochs;
+  ASSERT_TRUE(lock.begin(epochs));
+  app::ServoLoop loop;
+  app::ParamService service(loop, &lock);
+  EXPECT_EQ(service.handle(write(99, 0), 0).status, ParamStatus::locked);
+  EXPECT_EQ(service.handle(write(id_of(ParamId::nn_lambda), -1), 0).status, ParamStatus::locked);  // out of range too
+  EXPECT_EQ(service.handle(ParamRequest{ParamCommand::mode, 1, 9, 0, 0}, 0).status, ParamStatus::locked);
+  // Unlocked, the same requests get their own reasons.
+  app::ParamService open(loop, nullptr);
+  EXPECT_EQ(open.handle(write(99, 0), 0).status, ParamStatus::unknown_id);
+  EXPECT_EQ(open.handle(write(id_of(ParamId::nn_lambda), -1), 0).status, ParamStatus::out_of_range);
+}
+
+// The answer to an unknown command (0x80, malformed) decodes; 0x80 with another status does not.
+TEST(ParamFrames, UnknownCommandAnswerDecodes) {
+  std::uint8_t b[8];
+  protocol::encode(protocol::ParamResponse{protocol::kUnknownCommandResponse, 5, ParamStatus::malformed, 0, 0}, b);
+  protocol::ParamResponse r;
+  ASSERT_EQ(protocol::decode(b, 8, r), protocol::DecodeError::none);
+  EXPECT_EQ(r.command, protocol::kUnknownCommandResponse);
+  EXPECT_EQ(r.seq, 5);
+  b[2] = static_cast<std::uint8_t>(ParamStatus::ok);
+  EXPECT_EQ(protocol::decode(b, 8, r), protocol::DecodeError::bad_value);
+  b[0] = 0xFF;  // not a known command | 0x80
+  b[2] = static_cast<std::uint8_t>(ParamStatus::malformed);
+  EXPECT_EQ(protocol::decode(b, 8, r), protocol::DecodeError::bad_value);
+}
+
 // The cansend examples of docs/hil.md and param_frames.hpp decode to what they say.
 TEST(ParamFrames, DocumentedCansendExamplesDecode) {
   const std::uint8_t kp[8] = {0x11, 0x01, 0x3C, 0xCD, 0xCC, 0xCC, 0x00, 0x00};  // 601#11013CCDCCCC0000

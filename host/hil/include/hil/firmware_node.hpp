@@ -200,6 +200,7 @@ class FirmwareNode {
   // this is ServoApp's service(); here the same ParamService runs between SAMPLE frames.)
   // Without a write lock attached (set_write_lock) writes are open: a bench set-up.
   void set_write_lock(security::UnlockSession* lock) { params_.set_lock(lock); }
+  const app::ParamService& param_service() const { return params_; }
 
  private:
   void answer_param_request(const hal::CanFrame& f, std::int64_t now_ns) {
@@ -210,9 +211,12 @@ class FirmwareNode {
     if (err == protocol::DecodeError::none) {
       r = params_.handle(q, static_cast<std::uint64_t>(now_ns / 1000000));
     } else {
-      r = protocol::ParamResponse{static_cast<std::uint8_t>((f.length > 0 ? f.data[0] : 0) | protocol::kResponseFlag),
+      // Echo a known command (too short, bad padding); anything else, a response code sent back
+      // included, is answered as unknown.
+      const std::uint8_t command = f.length > 0 ? f.data[0] : 0;
+      r = protocol::ParamResponse{protocol::known_command(command) ? static_cast<std::uint8_t>(command | protocol::kResponseFlag)
+                                                                   : protocol::kUnknownCommandResponse,
                                   f.length > 1 ? f.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
-      if (!protocol::known_command(static_cast<std::uint8_t>(r.command & ~protocol::kResponseFlag))) r.command = protocol::kResponseFlag;
     }
     hal::CanFrame out{};
     out.id = protocol::frame_id(protocol::kParamResponseBase, options_.node);

@@ -1,0 +1,36 @@
+# The libFuzzer target on the drive's CAN input (fuzz_can_frames.cpp; docs/fuzzing.md).
+#
+# Two ways in:
+#  - as its own project (scripts/fuzz: clang++-14, -fsanitize=fuzzer,address,undefined): the
+#    fuzzer, built from the firmware sources with coverage instrumentation;
+#  - as a test area of the main (gcc) build: the same target linked with replay_main.cpp, replaying
+#    the seed corpus and the regression inputs under the host-debug sanitizers (ctest: fuzz.*).
+cmake_minimum_required(VERSION 3.25)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  project(hddservo_fuzz LANGUAGES CXX)
+  get_filename_component(HDDSERVO_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "the fuzz build needs clang (libFuzzer): CXX=clang++-14, or use scripts/fuzz")
+  endif()
+  # Everything, the firmware core included, gets coverage instrumentation and the sanitizers;
+  # undefined behaviour aborts (no recovery) so the fuzzer sees it as a crash.
+  add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Werror -O2 -g -fno-omit-frame-pointer
+                      -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_subdirectory(${HDDSERVO_ROOT}/firmware firmware)
+  add_executable(fuzz_can_frames fuzz_can_frames.cpp)
+  target_include_directories(fuzz_can_frames PRIVATE ${HDDSERVO_ROOT}/hal/include ${HDDSERVO_ROOT}/host/hil/include)
+  target_link_libraries(fuzz_can_frames PRIVATE hddservo_core)
+  target_link_options(fuzz_can_frames PRIVATE -fsanitize=fuzzer,address,undefined)
+  return()
+endif()
+
+add_executable(fuzz_can_frames_replay fuzz_can_frames.cpp replay_main.cpp)
+target_include_directories(fuzz_can_frames_replay PRIVATE ${PROJECT_SOURCE_DIR}/host/hil/include)
+target_link_libraries(fuzz_can_frames_replay PRIVATE hddservo_hal hddservo_core)
+add_test(NAME fuzz.corpus_and_regressions_replay
+         COMMAND fuzz_can_frames_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+set_tests_properties(fuzz.corpus_and_regressions_replay PROPERTIES LABELS "unit;fuzz")

@@ -1,0 +1,394 @@
+// libFuzzer target: arbitrary CAN frames into the drive through the entry point servo-fw uses
+// (hil::FirmwareNode::on_frame / on_idle), over a real ServoLoop, ParamService and UnlockSession,
+// with invariants checked after every frame. Whatever commands the node learns (parameter
+// protocol, security frames, persistence, telemetry config) are fuzzed by this target as soon as
+// the node routes them: the target builds frames, not requests.
+//
+// Input: a sequence of records, each
+//   [0] kind: bits 0-2 what (below), bit 3 FD frame, bit 4 extended id, bit 5 another node's id
+//   [1] time step before the frame (0..127: ms; 128..255: (b - 127)^2 * 20 ms, up to 5.5 min)
+//   [2] payload length (mod 65; a classic frame with more than 8 bytes is kept as the fuzzer's)
+//   [3..] payload (missing bytes are zero)
+// what: 0 request 0x600+n, 1 SAMPLE 0x100+n, 2 UNLOCK_RESPONSE 0x680+n, 3 the legitimate host
+// unlocks (it has the key; uses the CAN frames when the node answers them, else the session),
+// 4 any 11-bit id (payload bytes 0-1), 5 one of the drive's own output ids sent back at it,
+// 6 idle (no frame: hold / safe zero), 7 a well-formed next SAMPLE (payload bytes 0-1: ADC counts).
+//
+// Invariants (a violation aborts with a message; the sanitizers catch the rest):
+//  - every frame on 0x600+n gets exactly one answer (0x580+n, or a CHALLENGE 0x280+n for a
+//    challenge request), classic, 8 bytes, that decodes with the protocol's own decoders and echoes
+//    the command and sequence number; 0x680+n gets at most one answer (SECURITY_ACK 0x53); no
+//    other frame gets one;
+//  - a refused request leaves the active set, the staged set, the generation and the pending
+//    commit byte-identical;
+//  - while the drive is locked, a decoded write / commit / rollback / mode change is answered
+//    `locked` and changes nothing (discard, which only drops the staged writes, is not gated);
+//  - the active set always derives (passes validation);
+//  - a SAMPLE that is served gives exactly one COMMAND with its index and the current commit
+//    generation; heartbeats and faults decode;
+//  - board scaling (stop-to-change parameters) never changes between two samples that both run a
+//    controller;
+//  - at the end of every input the loop still steps: a next SAMPLE gets its COMMAND.
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "app/loop_config.hpp"
+#include "app/param_service.hpp"
+#include "hal/interfaces.hpp"
+#include "hil/firmware_node.hpp"
+#include "params/param_table.hpp"
+#include "protocol/frames.hpp"
+#include "protocol/param_frames.hpp"
+#include "security/device_key.hpp"
+#include "security/unlock.hpp"
+#include "security/unlock_frames.hpp"
+
+namespace {
+using namespace hddservo;
+using hal::CanFrame;
+namespace sec = security;
+
+constexpr std::uint8_t kNode = 1;
+constexpr std::uint32_t kDeviceId = kNode;
+
+#define FUZZ_CHECK(cond, ...)                                      \
+  do {                                                             \
+    if (!(cond)) {                                                 \
+      std::fprintf(stderr, "fuzz invariant failed: %s\n  ", #cond); \
+      std::fprintf(stderr, __VA_ARGS__);                           \
+      std::fprintf(stderr, "\n");                                  \
+      std::abort();                                                \
+    }                                                              \
+  } while (0)
+
+// The firmware's CAN controller: everything sent is captured for the checks.
+struct CaptureCan {
+  std::vector<CanFrame>* tx = nullptr;
+  hal::CanSendStatus send(const CanFrame& f) {
+    tx->push_back(f);
+    return hal::CanSendStatus::ok;
+  }
+  bool receive(CanFrame&) { return false; }
+  bool set_filters(const hal::CanFilter*, std::size_t) { return true; }
+  hal::CanErrorState error_state() const { return hal::CanErrorState::active; }
+  hal::CanCounters counters() const { return {}; }
+};
+static_assert(hal::CanController<CaptureCan>);
+
+struct MemoryEpochStore final : sec::NonceEpochStore {
+  std::uint32_t value = 0;
+  bool load(std::uint32_t& epoch) override {
+    epoch = value;
+    return true;
+  }
+  bool store(std::uint32_t epoch) override {
+    value = epoch;
+    return true;
+  }
+};
+
+struct Snapshot {
+  params::ParamSet active;
+  params::ParamSet staged;
+  std::uint32_t generation;
+  bool pending;
+  bool operator==(const Snapshot&) const = default;
+};
+
+class Harness {
+ public:
+  explicit Harness(std::vector<CanFrame>& tx) : tx_(tx), can_{&tx}, lock_(sec::build_time_key(), kDeviceId) {
+    if (!lock_.begin(epochs_)) std::abort();
+    node_->set_write_lock(&lock_);
+    prev_params_ = node_->loop().params();
+  }
+  ~Harness() { node_->~Node(); }
+  Harness(const Harness&) = delete;
+  Harness& operator=(const Harness&) = delete;
+
+  void record(const std::uint8_t* in, std::size_t n) {
+    const std::uint8_t kind = in[0];
+    advance_time(n > 1 ? in[1] : 0);
+    std::uint8_t length = static_cast<std::uint8_t>((n > 2 ? in[2] : 0) % 65);
+    std::uint8_t payload[64] = {};
+    if (n > 3) std::memcpy(payload, in + 3, n - 3 < 64 ? n - 3 : 64);
+
+    const std::uint8_t node = (kind & 0x20) ? static_cast<std::uint8_t>(kNode + 1 + (payload[7] % protocol::kMaxNodeId)) : kNode;
+    CanFrame f{};
+    f.fd = (kind & 0x08) != 0;
+    f.extended = (kind & 0x10) != 0;
+    f.length = length;
+    std::memcpy(f.data.data(), payload, sizeof payload);
+    switch (kind & 7) {
+      case 0: f.id = protocol::frame_id(protocol::kParamRequestBase, node); break;
+      case 1: f.id = protocol::frame_id(protocol::kSampleBase, node); break;
+      case 2: f.id = protocol::frame_id(sec::kUnlockResponseBase, node); break;
+      case 3: legitimate_unlock(); return;
+      case 4:
+        f.id = static_cast<std::uint32_t>(payload[0] | (payload[1] << 8)) & (f.extended ? 0x1FFFFFFFu : 0x7FFu);
+        break;
+      case 5: {
+        static constexpr std::uint32_t kOwn[] = {protocol::kFaultBase, protocol::kCommandBase, protocol::kHeartbeatBase,
+                                                 protocol::kParamResponseBase, sec::kChallengeBase};
+        f.id = protocol::frame_id(kOwn[payload[6] % 5], node);
+        break;
+      }
+      case 6: idle(); return;
+      case 7: next_sample(static_cast<std::int16_t>(payload[0] | (payload[1] << 8))); return;
+    }
+    deliver(f);
+  }
+
+  // Run at the end of every input: the loop can still step.
+  void finish() {
+    const std::uint64_t served = node_->counters().samples;
+    next_sample(0);
+    FUZZ_CHECK(node_->counters().samples == served + 1, "the final SAMPLE was not served");
+    check_active_set_valid();
+  }
+
+ private:
+  void advance_time(std::uint8_t b) {
+    const std::uint64_t step_ms = b < 128 ? b : std::uint64_t{(b - 127u) * (b - 127u)} * 20u;
+    now_ms_ += step_ms;
+  }
+  std::int64_t now_ns() const { return static_cast<std::int64_t>(now_ms_ * 1'000'000u); }
+
+  Snapshot snapshot() const {
+    return Snapshot{node_->loop().params(), node_->param_service().staged(), node_->loop().generation(),
+                    node_->loop().commit_pending()};
+  }
+
+  // One frame into the node, then every check on what it sent and what it changed.
+  void deliver(const CanFrame& f) {
+    const Snapshot before = snapshot();
+    const bool unlocked_before = lock_.unlocked(now_ms_);
+    const std::uint64_t served_before = node_->counters().samples;
+    tx_.clear();
+    node_->on_frame(f, now_ns());
+
+    const bool ours = !f.extended;
+    const bool request = ours && f.id == protocol::frame_id(protocol::kParamRequestBase, kNode);
+    const bool unlock_response = ours && f.id == protocol::frame_id(sec::kUnlockResponseBase, kNode);
+    std::vector<CanFrame> answers;
+    std::size_t commands = 0;
+    for (const CanFrame& out : tx_) {
+      FUZZ_CHECK(!out.extended && !out.fd && out.length == 8, "id 0x%03x: sent a non-classic or short frame", out.id);
+      if (out.id == protocol::frame_id(protocol::kParamResponseBase, kNode) ||
+          out.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
+        answers.push_back(out);
+      } else if (out.id == protocol::frame_id(protocol::kCommandBase, kNode)) {
+        check_command(out);
+        ++commands;
+      } else {
+        check_other_output(out);
+      }
+    }
+    const bool served = node_->counters().samples != served_before;
+    FUZZ_CHECK(commands == (served ? 1u : 0u), "%zu COMMAND frames for %s SAMPLE", commands, served ? "a served" : "no");
+    if (served) after_sample();
+
+    if (request) {
+      FUZZ_CHECK(answers.size() == 1, "request [%02x %02x] len %u fd %d: %zu answers", f.data[0], f.data[1], f.length, f.fd,
+                 answers.size());
+      check_request_answer(f, answers[0], before, unlocked_before);
+    } else if (unlock_response) {
+      FUZZ_CHECK(answers.size() <= 1, "UNLOCK_RESPONSE: %zu answers", answers.size());
+      if (!answers.empty()) {
+        sec::SecurityAck ack;
+        FUZZ_CHECK(answers[0].id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
+                       sec::decode(answers[0].data.data(), answers[0].length, ack) == protocol::DecodeError::none &&
+                       ack.command == sec::SecurityCommand::unlock_result,
+                   "UNLOCK_RESPONSE answered with something other than an ACK 0x53");
+      }
+      FUZZ_CHECK(snapshot() == before, "an UNLOCK_RESPONSE changed the parameter sets");
+    } else {
+      FUZZ_CHECK(answers.empty(), "id 0x%03x ext %d: answered on the request/response ids", f.id, f.extended);
+      if (!served) FUZZ_CHECK(snapshot() == before, "id 0x%03x: a frame that is no request changed the parameter sets", f.id);
+    }
+    if (snapshot().active != before.active) check_active_set_valid();  // derive is the costly part: only on a change
+  }
+
+  void check_request_answer(const CanFrame& f, const CanFrame& a, const Snapshot& before, bool unlocked_before) {
+    const std::uint8_t cmd = f.length > 0 ? f.data[0] : 0;
+    const Snapshot after = snapshot();
+    if (a.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
+      FUZZ_CHECK(cmd == static_cast<std::uint8_t>(sec::SecurityCommand::challenge_request), "a CHALLENGE for command %02x", cmd);
+      FUZZ_CHECK(after == before, "a challenge request changed the parameter sets");
+      return;
+    }
+    if ((a.data[0] & protocol::kResponseFlag) == 0) {  // a SECURITY_ACK
+      sec::SecurityAck ack;
+      FUZZ_CHECK(sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none, "an ACK that does not decode");
+      FUZZ_CHECK(a.data[0] == cmd, "ACK echoes %02x for command %02x", a.data[0], cmd);
+      FUZZ_CHECK(after == before, "a security request changed the parameter sets");
+      return;
+    }
+    protocol::ParamResponse r;
+    FUZZ_CHECK(protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none,
+               "answer %02x %02x %02x .. to [%02x] does not decode", a.data[0], a.data[1], a.data[2], cmd);
+    const std::uint8_t echo = protocol::known_command(cmd) ? static_cast<std::uint8_t>(cmd | protocol::kResponseFlag) : protocol::kResponseFlag;
+    FUZZ_CHECK(r.command == echo, "answer command %02x to command %02x", r.command, cmd);
+    if (f.length >= 2) FUZZ_CHECK(r.seq == f.data[1], "seq %02x echoed as %02x", f.data[1], r.seq);
+
+    protocol::ParamRequest q;
+    const bool decoded = !f.fd && protocol::decode(f.data.data(), f.length, q) == protocol::DecodeError::none;
+    if (!decoded) FUZZ_CHECK(r.status == params::ParamStatus::malformed, "an undecodable request answered %u", unsigned(r.status));
+    if (r.status != params::ParamStatus::ok)
+      FUZZ_CHECK(after == before, "refused request [%02x] (status %u) changed the parameter sets", cmd, unsigned(r.status));
+    if (decoded && !unlocked_before) {
+      const bool gated = q.command == protocol::ParamCommand::write || q.command == protocol::ParamCommand::commit ||
+                         q.command == protocol::ParamCommand::rollback || q.command == protocol::ParamCommand::mode;
+      if (gated) FUZZ_CHECK(r.status == params::ParamStatus::locked, "locked drive answered %u to command %02x", unsigned(r.status), cmd);
+      if (q.command == protocol::ParamCommand::discard) {
+        FUZZ_CHECK(after.active == before.active && after.generation == before.generation && after.pending == before.pending &&
+                       after.staged == after.active,
+                   "discard while locked did more than drop the staged writes");
+      } else {
+        FUZZ_CHECK(after == before, "command %02x changed the parameter sets while locked", cmd);
+      }
+    }
+  }
+
+  void check_command(const CanFrame& out) {
+    protocol::CommandFrame c;
+    FUZZ_CHECK(protocol::decode(out.data.data(), out.length, c) == protocol::DecodeError::none, "a COMMAND that does not decode");
+    FUZZ_CHECK(c.generation == static_cast<std::uint8_t>(node_->loop().generation()), "COMMAND generation %u, loop %u",
+               c.generation, node_->loop().generation());
+    FUZZ_CHECK(c.index == node_->last_index() || (c.status & protocol::kStatusSafeZero), "COMMAND index %u, sample %u", c.index,
+               node_->last_index());
+  }
+
+  void check_other_output(const CanFrame& out) {
+    if (out.id == protocol::frame_id(protocol::kHeartbeatBase, kNode)) {
+      protocol::HeartbeatFrame h;
+      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, h) == protocol::DecodeError::none, "a HEARTBEAT that does not decode");
+    } else if (out.id == protocol::frame_id(protocol::kFaultBase, kNode)) {
+      protocol::FaultFrame fault;
+      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, fault) == protocol::DecodeError::none, "a FAULT that does not decode");
+    }
+    // Other outputs (telemetry, ...) are checked by their own tests; they must only be classic.
+  }
+
+  void after_sample() {
+    const params::ParamSet& now = node_->loop().params();
+    FUZZ_CHECK(node_->loop().last().generation == node_->loop().generation(), "the sample ran with generation %u, loop is at %u",
+               node_->loop().last().generation, node_->loop().generation());
+    const bool ran_before = prev_params_.get<params::ParamId::controller>() != 0;
+    const bool runs_now = now.get<params::ParamId::controller>() != 0;
+    if (ran_before && runs_now) {
+      for (std::size_t i = 0; i < params::kParamCount; ++i)
+        if (params::kParamTable[i].flags & params::kFlagStopToChange)
+          FUZZ_CHECK(now.raw[i] == prev_params_.raw[i], "%.*s changed while the controller ran",
+                     static_cast<int>(params::kParamTable[i].name.size()), params::kParamTable[i].name.data());
+    }
+    prev_params_ = now;
+  }
+
+  void check_active_set_valid() {
+    std::size_t bad = 0;
+    const auto st = app::derive_loop_config(node_->loop().params(), scratch_config_, bad);
+    FUZZ_CHECK(st == params::ParamStatus::ok, "the active set does not derive (status %u, index %zu)", unsigned(st), bad);
+  }
+
+  void next_sample(std::int16_t adc) {
+    CanFrame f{};
+    f.id = protocol::frame_id(protocol::kSampleBase, kNode);
+    f.length = protocol::kSampleLength;
+    const std::uint32_t index = node_->started() ? node_->last_index() + 1 : 0;
+    protocol::encode(protocol::SampleFrame{index, adc, 0}, f.data.data());
+    const std::uint64_t served = node_->counters().samples;
+    deliver(f);
+    FUZZ_CHECK(node_->counters().samples == served + 1, "a well-formed next SAMPLE %u was not served", index);
+  }
+
+  void idle() {
+    const Snapshot before = snapshot();
+    tx_.clear();
+    (void)node_->on_idle(now_ns());
+    for (const CanFrame& out : tx_) {
+      FUZZ_CHECK(out.id != protocol::frame_id(protocol::kParamResponseBase, kNode), "idle sent an answer");
+      if (out.id == protocol::frame_id(protocol::kCommandBase, kNode)) {
+        protocol::CommandFrame c;
+        FUZZ_CHECK(protocol::decode(out.data.data(), out.length, c) == protocol::DecodeError::none && c.dac_code == 0 &&
+                       (c.status & protocol::kStatusSafeZero),
+                   "idle sent a COMMAND that is not a safe zero");
+      } else {
+        check_other_output(out);
+      }
+    }
+    FUZZ_CHECK(snapshot() == before, "idle changed the parameter sets");
+  }
+
+  // The tuning host, which has the key: over CAN if the node answers the security frames,
+  // else (a node without the routing) straight on the session the node gates with.
+  void legitimate_unlock() {
+    CanFrame q{};
+    q.id = protocol::frame_id(sec::kSecurityRequestBase, kNode);
+    q.length = sec::encode(sec::SecurityRequest{sec::SecurityCommand::challenge_request, 1}, q.data.data());
+    deliver(q);
+    sec::Challenge challenge{};
+    bool have = false, over_can = false;
+    for (const CanFrame& out : tx_)
+      if (out.id == protocol::frame_id(sec::kChallengeBase, kNode))
+        have = over_can = sec::decode_challenge(out.data.data(), out.length, challenge) == protocol::DecodeError::none;
+    if (!over_can) {
+      const auto reply = lock_.request_challenge(now_ms_);
+      have = reply.result == sec::UnlockResult::ok;
+      challenge = reply.challenge;
+    }
+    if (!have) return;  // backing off
+    const sec::Tag tag = sec::unlock_response(sec::build_time_key(), challenge, kDeviceId, sec::Purpose::configure);
+    if (over_can) {
+      CanFrame r{};
+      r.id = protocol::frame_id(sec::kUnlockResponseBase, kNode);
+      r.length = sec::kUnlockResponseLength;
+      sec::encode_response(tag, r.data.data());
+      deliver(r);
+    } else {
+      FUZZ_CHECK(lock_.submit_response(now_ms_, tag) == sec::UnlockResult::ok, "the right response to a fresh challenge failed");
+    }
+    FUZZ_CHECK(lock_.unlocked(now_ms_), "not unlocked after the right response");
+  }
+
+  std::vector<CanFrame>& tx_;
+  CaptureCan can_;
+  MemoryEpochStore epochs_;
+  sec::UnlockSession lock_;
+  using Node = hil::FirmwareNode<CaptureCan>;
+  // A fresh node per input in static storage: a large heap block per input costs ASan an mmap.
+  alignas(Node) static inline unsigned char node_storage_[sizeof(Node)];
+  Node* node_ = new (node_storage_) Node(can_, hil::FirmwareNodeOptions{});
+  std::uint64_t now_ms_ = 1000;
+  params::ParamSet prev_params_{};
+  app::LoopConfig scratch_config_{};
+};
+
+// Records are 3 header bytes and up to 8 payload bytes (64 for FD); the payload length byte
+// decides how many the record consumes.
+void run(const std::uint8_t* data, std::size_t size) {
+  static std::vector<CanFrame> tx;  // kept between inputs: no allocation per frame
+  Harness h(tx);
+  std::size_t at = 0;
+  while (at < size) {
+    const std::size_t left = size - at;
+    const std::uint8_t len = left > 2 ? static_cast<std::uint8_t>(data[at + 2] % 65) : 0;
+    const std::size_t take = left < std::size_t{3} + len ? left : std::size_t{3} + len;
+    h.record(data + at, take);
+    at += take;
+  }
+  h.finish();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  run(data, size);
+  return 0;
+}
