@@ -1,24 +1,40 @@
-// The CAN codecs against the DBC file: every frame encoded by firmware/protocol/frames.hpp decodes
-// through firmware/protocol/hddservo.dbc to the same field values, for random contents; and the
-// decoders refuse wrong lengths and undefined bits.
+// The CAN codecs against the DBC file: every frame id the protocol headers define has a DBC
+// message, and every frame layout (each command of a multiplexed frame) encoded by the codecs
+// decodes through firmware/protocol/hddservo.dbc to the same field values, field by field, for
+// random contents; and the decoders refuse wrong lengths and undefined bits.
+//
+// Adding a frame: define its k...Base in a header under firmware/protocol/ or firmware/security/,
+// add its BO_ to the DBC, and a row to layouts() below (id, multiplexor value, a generator that
+// encodes a random frame with the codec and names the value of every signal).
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "protocol/frames.hpp"
+#include "protocol/param_frames.hpp"
+#include "security/unlock_frames.hpp"
 
 #ifndef HDDSERVO_DBC_PATH
 #error "HDDSERVO_DBC_PATH must name firmware/protocol/hddservo.dbc"
 #endif
+#ifndef HDDSERVO_FIRMWARE_DIR
+#error "HDDSERVO_FIRMWARE_DIR must name firmware/"
+#endif
 
 namespace {
 using namespace hddservo::protocol;
+namespace sec = hddservo::security;
+using hddservo::params::ParamStatus;
 
 struct DbcSignal {
   int start = 0, length = 0;
@@ -33,10 +49,12 @@ struct DbcSignal {
     return static_cast<std::int64_t>(raw);
   }
 };
+constexpr int kNotMultiplexed = -1;
 struct DbcMessage {
   std::string name;
   int length = 0;
-  std::map<std::string, DbcSignal> signals;
+  std::string multiplexor;                                // empty: not multiplexed
+  std::map<int, std::map<std::string, DbcSignal>> signals;  // by multiplexor value; kNotMultiplexed: always present
 };
 
 std::map<std::uint32_t, DbcMessage> load_dbc() {
@@ -44,7 +62,7 @@ std::map<std::uint32_t, DbcMessage> load_dbc() {
   EXPECT_TRUE(in.good()) << HDDSERVO_DBC_PATH;
   std::map<std::uint32_t, DbcMessage> messages;
   const std::regex bo(R"(^BO_ (\d+) (\w+): (\d+) \w+)");
-  const std::regex sg(R"(^ SG_ (\w+) : (\d+)\|(\d+)@1([+-]) \(1,0\))");
+  const std::regex sg(R"(^ SG_ (\w+)(?: (M|m\d+))? : (\d+)\|(\d+)@1([+-]) \(1,0\))");
   std::string line;
   DbcMessage* current = nullptr;
   std::smatch m;
@@ -54,66 +72,259 @@ std::map<std::uint32_t, DbcMessage> load_dbc() {
       current->name = m[2];
       current->length = std::stoi(m[3]);
     } else if (current && std::regex_search(line, m, sg)) {
-      current->signals[m[1]] = DbcSignal{std::stoi(m[2]), std::stoi(m[3]), m[4] == "-"};
+      const DbcSignal signal{std::stoi(m[3]), std::stoi(m[4]), m[5] == "-"};
+      const std::string mux = m[2];
+      if (mux == "M") {
+        current->multiplexor = m[1];
+        current->signals[kNotMultiplexed][m[1]] = signal;
+      } else {
+        current->signals[mux.empty() ? kNotMultiplexed : std::stoi(mux.substr(1))][m[1]] = signal;
+      }
     }
   }
   return messages;
 }
 
-TEST(Protocol, DbcDescribesEveryFrameExactlyAsTheCodecs) {
-  const auto dbc = load_dbc();
-  ASSERT_EQ(dbc.size(), 4u);
-  std::mt19937 rng(42);
-  const auto& sample = dbc.at(frame_id(kSampleBase, 1));
-  const auto& command = dbc.at(frame_id(kCommandBase, 1));
-  const auto& fault = dbc.at(frame_id(kFaultBase, 1));
-  const auto& heartbeat = dbc.at(frame_id(kHeartbeatBase, 1));
-  EXPECT_EQ(sample.length, kSampleLength);
-  EXPECT_EQ(command.length, kCommandLength);
-  EXPECT_EQ(fault.length, kFaultLength);
-  EXPECT_EQ(heartbeat.length, kHeartbeatLength);
-  for (int n = 0; n < 2000; ++n) {
-    std::uint8_t b[8];
-    const SampleFrame s{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()), static_cast<std::uint8_t>(rng() & 3)};
-    encode(s, b);
-    EXPECT_EQ(sample.signals.at("index").extract(b), s.index);
-    EXPECT_EQ(sample.signals.at("adc_counts").extract(b), s.adc_counts);
-    EXPECT_EQ(sample.signals.at("over_range").extract(b), s.flags & 1);
-    EXPECT_EQ(sample.signals.at("last_sample").extract(b), (s.flags >> 1) & 1);
-    SampleFrame s2;
-    ASSERT_EQ(decode(b, 8, s2), DecodeError::none);
-    EXPECT_EQ(s2, s);
-
-    const CommandFrame c{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()),
-                         static_cast<std::uint8_t>((rng() % 3) | (rng() & 0x1C)), static_cast<std::uint8_t>(rng())};
-    encode(c, b);
-    EXPECT_EQ(command.signals.at("index").extract(b), c.index);
-    EXPECT_EQ(command.signals.at("dac_code").extract(b), c.dac_code);
-    EXPECT_EQ(command.signals.at("mode").extract(b), c.status & kStatusModeMask);
-    EXPECT_EQ(command.signals.at("adc_over_range").extract(b), (c.status & kStatusAdcOverRange) ? 1 : 0);
-    EXPECT_EQ(command.signals.at("sample_missed").extract(b), (c.status & kStatusSampleMissed) ? 1 : 0);
-    EXPECT_EQ(command.signals.at("safe_zero").extract(b), (c.status & kStatusSafeZero) ? 1 : 0);
-    EXPECT_EQ(command.signals.at("generation").extract(b), c.generation);
-    CommandFrame c2;
-    ASSERT_EQ(decode(b, 8, c2), DecodeError::none);
-    EXPECT_EQ(c2, c);
-
-    const FaultFrame f{static_cast<std::uint8_t>(rng() % 4), static_cast<std::uint8_t>(rng()), static_cast<std::uint16_t>(rng()),
-                       static_cast<std::uint32_t>(rng())};
-    encode(f, b);
-    EXPECT_EQ(fault.signals.at("code").extract(b), f.code);
-    EXPECT_EQ(fault.signals.at("status").extract(b), f.flags);
-    EXPECT_EQ(fault.signals.at("missed_samples").extract(b), f.missed_samples);
-    EXPECT_EQ(fault.signals.at("last_index").extract(b), f.last_index);
-
-    const HeartbeatFrame h{static_cast<DriveState>(rng() % 5), static_cast<std::uint8_t>(rng() % 3), static_cast<std::uint16_t>(rng()),
-                           static_cast<std::uint32_t>(rng())};
-    encode(h, b);
-    EXPECT_EQ(heartbeat.signals.at("state").extract(b), static_cast<int>(h.state));
-    EXPECT_EQ(heartbeat.signals.at("mode").extract(b), h.mode);
-    EXPECT_EQ(heartbeat.signals.at("faults").extract(b), h.faults);
-    EXPECT_EQ(heartbeat.signals.at("generation").extract(b), h.generation);
+// The frame ids the protocol headers define: every `inline constexpr std::uint32_t k<Name>Base = 0x...;`
+// in firmware/protocol/ and firmware/security/ (names may share an id: the security request and
+// ACK ride on the parameter ids).
+std::map<std::uint32_t, std::string> header_frame_bases() {
+  std::map<std::uint32_t, std::string> bases;
+  const std::regex def(R"(inline constexpr std::uint32_t k(\w+)Base = 0x([0-9A-Fa-f]+);)");
+  for (const char* dir : {"protocol", "security"}) {
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(HDDSERVO_FIRMWARE_DIR) / dir)) {
+      if (e.path().extension() != ".hpp") continue;
+      std::ifstream in(e.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      const std::string s = text.str();
+      for (std::sregex_iterator it(s.begin(), s.end(), def), end; it != end; ++it)
+        bases[static_cast<std::uint32_t>(std::stoul((*it)[2], nullptr, 16))] += (*it)[1].str() + " ";
+    }
   }
+  return bases;
+}
+
+using Values = std::map<std::string, std::int64_t>;
+// One frame layout: the id base, the multiplexor value (kNotMultiplexed when the frame is not),
+// and a generator that encodes a random frame with the codec into 8 zeroed bytes and returns the
+// value of every signal the DBC must have for it (the multiplexor included).
+struct Layout {
+  std::string what;
+  std::uint32_t base;
+  int mux;
+  std::function<Values(std::mt19937&, std::uint8_t*)> generate;
+};
+
+std::uint8_t u8(std::mt19937& rng) { return static_cast<std::uint8_t>(rng()); }
+
+std::vector<Layout> layouts() {
+  std::vector<Layout> t;
+  t.push_back({"SAMPLE", kSampleBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
+                 const SampleFrame s{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()), static_cast<std::uint8_t>(rng() & 3)};
+                 encode(s, b);
+                 SampleFrame back;
+                 EXPECT_EQ(decode(b, kSampleLength, back), DecodeError::none);
+                 EXPECT_EQ(back, s);
+                 return Values{{"index", s.index}, {"adc_counts", s.adc_counts}, {"over_range", s.flags & 1}, {"last_sample", (s.flags >> 1) & 1}};
+               }});
+  t.push_back({"COMMAND", kCommandBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
+                 const CommandFrame c{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()),
+                                      static_cast<std::uint8_t>((rng() % 3) | (rng() & 0x1C)), u8(rng)};
+                 encode(c, b);
+                 CommandFrame back;
+                 EXPECT_EQ(decode(b, kCommandLength, back), DecodeError::none);
+                 EXPECT_EQ(back, c);
+                 return Values{{"index", c.index},
+                               {"dac_code", c.dac_code},
+                               {"mode", c.status & kStatusModeMask},
+                               {"adc_over_range", (c.status & kStatusAdcOverRange) ? 1 : 0},
+                               {"sample_missed", (c.status & kStatusSampleMissed) ? 1 : 0},
+                               {"safe_zero", (c.status & kStatusSafeZero) ? 1 : 0},
+                               {"generation", c.generation}};
+               }});
+  t.push_back({"FAULT", kFaultBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
+                 const FaultFrame f{static_cast<std::uint8_t>(rng() % 4), u8(rng), static_cast<std::uint16_t>(rng()), static_cast<std::uint32_t>(rng())};
+                 encode(f, b);
+                 FaultFrame back;
+                 EXPECT_EQ(decode(b, kFaultLength, back), DecodeError::none);
+                 EXPECT_EQ(back, f);
+                 return Values{{"code", f.code}, {"status", f.flags}, {"missed_samples", f.missed_samples}, {"last_index", f.last_index}};
+               }});
+  t.push_back({"HEARTBEAT", kHeartbeatBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
+                 const HeartbeatFrame h{static_cast<DriveState>(rng() % 5), static_cast<std::uint8_t>(rng() % 3), static_cast<std::uint16_t>(rng()),
+                                        static_cast<std::uint32_t>(rng())};
+                 encode(h, b);
+                 HeartbeatFrame back;
+                 EXPECT_EQ(decode(b, kHeartbeatLength, back), DecodeError::none);
+                 EXPECT_EQ(back, h);
+                 return Values{{"state", static_cast<int>(h.state)}, {"mode", h.mode}, {"faults", h.faults}, {"generation", h.generation}};
+               }});
+
+  // PARAM_REQUEST, one layout per command: signal names are <prefix>_<field>.
+  struct Req { ParamCommand c; const char* prefix; const char* arg0; const char* arg1; bool value; };
+  for (const Req r : {Req{ParamCommand::get_info, "info", nullptr, nullptr, false}, Req{ParamCommand::describe, "describe", "index", "field", false},
+                      Req{ParamCommand::read, "read", "id", "which", false}, Req{ParamCommand::write, "write", "id", nullptr, true},
+                      Req{ParamCommand::commit, "commit", nullptr, nullptr, false}, Req{ParamCommand::rollback, "rollback", nullptr, nullptr, false},
+                      Req{ParamCommand::discard, "discard", nullptr, nullptr, false}, Req{ParamCommand::mode, "mode", "what", "value", false}}) {
+    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c), [r](std::mt19937& rng, std::uint8_t* b) {
+                   ParamRequest q{r.c, u8(rng), r.arg0 ? u8(rng) : std::uint8_t{0}, r.arg1 ? u8(rng) : std::uint8_t{0},
+                                  r.value ? static_cast<std::int32_t>(rng()) : 0};
+                   if (r.c == ParamCommand::read) q.arg1 &= 1;
+                   const std::uint8_t length = encode(q, b);
+                   ParamRequest back;
+                   EXPECT_EQ(decode(b, length, back), DecodeError::none);
+                   EXPECT_EQ(back, q);
+                   const std::string p = r.prefix;
+                   Values v{{"command", static_cast<int>(r.c)}, {p + "_seq", q.seq}};
+                   if (r.arg0) v[p + "_" + r.arg0] = q.arg0;
+                   if (r.arg1) v[p + "_" + r.arg1] = q.arg1;
+                   if (r.value) v[p + "_value"] = q.value;
+                   return v;
+                 }});
+  }
+  // SECURITY_REQUEST on the same id.
+  for (const auto c : {sec::SecurityCommand::challenge_request, sec::SecurityCommand::lock, sec::SecurityCommand::status}) {
+    t.push_back({"SECURITY_REQUEST", sec::kSecurityRequestBase, static_cast<int>(c), [c](std::mt19937& rng, std::uint8_t* b) {
+                   const sec::SecurityRequest q{c, c == sec::SecurityCommand::challenge_request ? u8(rng) : std::uint8_t{0}};
+                   const std::uint8_t length = sec::encode(q, b);
+                   sec::SecurityRequest back;
+                   EXPECT_EQ(sec::decode(b, length, back), DecodeError::none);
+                   EXPECT_EQ(back, q);
+                   Values v{{"command", static_cast<int>(c)}};
+                   if (c == sec::SecurityCommand::challenge_request) v["challenge_purpose"] = q.purpose;
+                   return v;
+                 }});
+  }
+
+  // PARAM_RESPONSE, one layout per command (and 0x80, the answer to an unknown one).
+  struct Resp { std::uint8_t c; const char* prefix; const char* arg; const char* data; bool signed_data; };
+  for (const Resp r : {Resp{kUnknownCommandResponse, "unknown", nullptr, nullptr, false}, Resp{0x81, "info", "count", "generation", false},
+                       Resp{0x82, "describe", "index", "data", false}, Resp{0x90, "read", "id", "value", true}, Resp{0x91, "write", "id", "value", true},
+                       Resp{0x92, "commit", "bad_id", "generation", false}, Resp{0x93, "rollback", nullptr, "generation", false},
+                       Resp{0x94, "discard", nullptr, "generation", false}, Resp{0xA0, "mode", "what", "value", false}}) {
+    t.push_back({std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
+                   const bool unknown = r.c == kUnknownCommandResponse;
+                   const ParamResponse a{r.c, u8(rng), unknown ? ParamStatus::malformed : static_cast<ParamStatus>(rng() % 8),
+                                         r.arg ? u8(rng) : std::uint8_t{0}, r.data ? static_cast<std::uint32_t>(rng()) : 0u};
+                   encode(a, b);
+                   ParamResponse back;
+                   EXPECT_EQ(decode(b, kParamFrameLength, back), DecodeError::none);
+                   EXPECT_EQ(back, a);
+                   const std::string p = r.prefix;
+                   Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
+                   if (r.arg) v[p + "_" + r.arg] = a.arg;
+                   if (r.data) v[p + "_" + r.data] = r.signed_data ? std::int64_t{static_cast<std::int32_t>(a.data)} : std::int64_t{a.data};
+                   return v;
+                 }});
+  }
+  // SECURITY_ACK on the same id.
+  for (const auto& [c, p] : std::vector<std::pair<sec::SecurityCommand, std::string>>{{sec::SecurityCommand::challenge_request, "challenge"},
+                                                                                     {sec::SecurityCommand::lock, "lock"},
+                                                                                     {sec::SecurityCommand::status, "status"},
+                                                                                     {sec::SecurityCommand::unlock_result, "unlock"}}) {
+    t.push_back({"SECURITY_ACK " + p, sec::kSecurityAckBase, static_cast<int>(c), [c = c, p = p](std::mt19937& rng, std::uint8_t* b) {
+                   const sec::SecurityAck a{c, static_cast<ParamStatus>(rng() % 8), static_cast<sec::UnlockResult>(rng() % 8), u8(rng),
+                                            static_cast<std::uint16_t>(rng()), static_cast<std::uint16_t>(rng())};
+                   sec::encode(a, b);
+                   sec::SecurityAck back;
+                   EXPECT_EQ(sec::decode(b, sec::kSecurityAckLength, back), DecodeError::none);
+                   EXPECT_EQ(back, a);
+                   return Values{{"command", static_cast<int>(c)},
+                                 {p + "_ack_status", static_cast<int>(a.status)},
+                                 {p + "_ack_detail", static_cast<int>(a.detail)},
+                                 {p + "_ack_failures", a.failures},
+                                 {p + "_ack_unlock_left", a.unlock_left_100ms},
+                                 {p + "_ack_backoff_left", a.backoff_left_100ms}};
+                 }});
+  }
+  const auto le64 = [](const std::uint8_t* b) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[i]) << (8 * i);
+    return static_cast<std::int64_t>(v);
+  };
+  t.push_back({"CHALLENGE", sec::kChallengeBase, kNotMultiplexed, [le64](std::mt19937& rng, std::uint8_t* b) {
+                 sec::Challenge c{};
+                 for (auto& x : c) x = u8(rng);
+                 sec::encode(c, b);
+                 sec::Challenge back{};
+                 EXPECT_EQ(sec::decode_challenge(b, sec::kChallengeLength, back), DecodeError::none);
+                 EXPECT_EQ(back, c);
+                 return Values{{"challenge", le64(c.data())}};
+               }});
+  t.push_back({"UNLOCK_RESPONSE", sec::kUnlockResponseBase, kNotMultiplexed, [le64](std::mt19937& rng, std::uint8_t* b) {
+                 sec::Tag tag{};
+                 for (auto& x : tag) x = u8(rng);
+                 sec::encode_response(tag, b);
+                 sec::Tag back{};
+                 EXPECT_EQ(sec::decode_response(b, sec::kUnlockResponseLength, back), DecodeError::none);
+                 EXPECT_EQ(back, tag);
+                 return Values{{"tag", le64(tag.data())}};
+               }});
+  return t;
+}
+
+TEST(Protocol, EveryFrameIdOfTheProtocolHeadersHasADbcMessageAndALayout) {
+  const auto dbc = load_dbc();
+  const auto bases = header_frame_bases();
+  ASSERT_GE(bases.size(), 8u) << "the header scan found too few k...Base definitions";
+  std::set<std::uint32_t> table_bases;
+  for (const auto& l : layouts()) table_bases.insert(l.base);
+  for (const auto& [base, names] : bases) {
+    EXPECT_TRUE(dbc.count(frame_id(base, 1))) << names << "(0x" << std::hex << base << "): no DBC message for node 1";
+    EXPECT_TRUE(table_bases.count(base)) << names << "(0x" << std::hex << base << "): no row in layouts()";
+  }
+  for (const auto& [id, message] : dbc)
+    EXPECT_TRUE(bases.count(id - 1)) << message.name << ": a DBC message no protocol header defines";
+  // Every command the codecs know has a request and a response layout.
+  std::set<std::pair<std::uint32_t, int>> muxes;
+  for (const auto& l : layouts()) muxes.insert({l.base, l.mux});
+  for (int c = 0; c < 256; ++c) {
+    if (known_command(static_cast<std::uint8_t>(c))) {
+      EXPECT_TRUE(muxes.count({kParamRequestBase, c})) << "request command " << c;
+      EXPECT_TRUE(muxes.count({kParamResponseBase, c | kResponseFlag})) << "response command " << c;
+    }
+    if (sec::valid_security_command(static_cast<std::uint8_t>(c))) {
+      EXPECT_TRUE(muxes.count({sec::kSecurityAckBase, c})) << "security ACK " << c;
+    }
+  }
+}
+
+TEST(Protocol, DbcSignalLayoutsMatchTheCodecsFieldByField) {
+  const auto dbc = load_dbc();
+  std::mt19937 rng(42);
+  std::map<std::uint32_t, std::set<int>> muxes_in_table;
+  for (const auto& l : layouts()) {
+    SCOPED_TRACE(l.what);
+    const auto it = dbc.find(frame_id(l.base, 1));
+    ASSERT_NE(it, dbc.end());
+    const DbcMessage& m = it->second;
+    EXPECT_EQ(m.length, 8);
+    EXPECT_EQ(m.multiplexor.empty(), l.mux == kNotMultiplexed);
+    muxes_in_table[l.base].insert(l.mux);
+    // The signals of this layout: the plain ones plus those of its multiplexor value.
+    std::map<std::string, DbcSignal> signals = m.signals.count(kNotMultiplexed) ? m.signals.at(kNotMultiplexed) : std::map<std::string, DbcSignal>{};
+    if (l.mux != kNotMultiplexed && m.signals.count(l.mux))
+      for (const auto& [name, s] : m.signals.at(l.mux)) signals[name] = s;
+    for (int n = 0; n < 500; ++n) {
+      std::uint8_t b[8] = {};
+      const Values expected = l.generate(rng, b);
+      std::set<std::string> dbc_names, codec_names;
+      for (const auto& [name, s] : signals) dbc_names.insert(name);
+      for (const auto& [name, v] : expected) codec_names.insert(name);
+      ASSERT_EQ(dbc_names, codec_names) << "the DBC and the codec name different fields";
+      for (const auto& [name, v] : expected) ASSERT_EQ(signals.at(name).extract(b), v) << name;
+      if (l.mux != kNotMultiplexed) {
+        ASSERT_EQ(signals.at(m.multiplexor).extract(b), l.mux);
+      }
+    }
+  }
+  // No multiplexor value in the DBC that the table does not know.
+  for (const auto& [id, m] : dbc)
+    for (const auto& [mux, s] : m.signals)
+      if (mux != kNotMultiplexed) {
+        EXPECT_TRUE(muxes_in_table[id - 1].count(mux)) << m.name << " m" << mux;
+      }
 }
 
 TEST(Protocol, DecodersRefuseWrongLengthsAndUndefinedBits) {
