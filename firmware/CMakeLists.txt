@@ -1,6 +1,11 @@
 # hddservo_core: the target-independent servo core. No OS, no HAL backend headers, no Eigen,
 # no heap, no exceptions, no RTTI, no floating point. Builds the same for the host and the MCUs.
 file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The NN weight loop in assembly for the Cortex-M cores (control/nn_weights.hpp); empty elsewhere.
+if(CMAKE_CROSSCOMPILING)
+  file(GLOB core_asm CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/*.S)
+  list(APPEND core_sources ${core_asm})
+endif()
 add_library(hddservo_core STATIC ${core_sources})
 # Includes name their module: #include "fixed/q.hpp", "control/pid.hpp", "app/servo_loop.hpp".
 target_include_directories(hddservo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

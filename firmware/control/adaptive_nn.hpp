@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/nn_weights.hpp"
 #include "control/rbf_network.hpp"
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
@@ -154,23 +155,41 @@ class AdaptiveNnController {
     }
     const auto p32 = static_cast<std::int32_t>(k == 0 ? static_cast<std::int64_t>(p) : fixed::shr_small(static_cast<std::int64_t>(p), k));
     const int s = c.weight_gain.shift + 30 - k;
-    if (s > 31) return update_weights<false>(c, p32, s - 31 > 31 ? 31 : s - 31, 31);
-    if (s >= 1) [[likely]] return update_weights<false>(c, p32, 0, s);
-    return update_weights<true>(c, p32, 0, s);
+    if (s > 31) return update_weights(c, p32, s - 31 > 31 ? 31 : s - 31, 31);
+    if (s >= 1) [[likely]] return update_weights(c, p32, 0, s);
+    return update_weights_huge(c, p32, s);
   }
 
-  template <bool kHuge>
+  // s in [1, 31]: nn_weights() (control/nn_weights.hpp; in assembly on the Cortex-M cores).
   std::int64_t update_weights(const AdaptiveNnConfig& c, std::int32_t p32, int q_shift, int s) {
+    NnWeightFrame f;
+    f.leak_m = c.weight_leak.mantissa;
+    f.leak_s = c.weight_leak.shift;
+    f.leak_ns = 32 - f.leak_s;
+    f.leak_half = 1u << (f.leak_s - 1);
+    f.s = s;
+    f.ns = 32 - s;
+    f.inc_half = 1u << (s - 1);
+    f.nv = c.rbf.nv;
+    f.nx = c.rbf.nx;
+    f.gv = &gv_[0].raw;
+    f.gx = &gx_[0].raw;
+    f.p32 = p32;
+    f.q_shift = q_shift;
+    return nn_weights(&est_.w_hat[0].raw, f);
+  }
+
+  // s < 1 (increments above 2 V per sample): the saturating left shift of the increment.
+  std::int64_t update_weights_huge(const AdaptiveNnConfig& c, std::int32_t p32, int s) {
     const std::int32_t nx = c.rbf.nx;
     const std::int32_t nv = c.rbf.nv;
     const std::int32_t leak_m = c.weight_leak.mantissa;
     const int leak_s = c.weight_leak.shift;
-    const std::uint32_t inc_half = kHuge ? 0u : (1u << (s - 1));
     std::int64_t outer = 0;
     VoltsWide* w = est_.w_hat.data();
     for (std::int32_t i = 0; i < nx; ++i) {
       const std::int32_t gx = gx_[static_cast<std::size_t>(i)].raw;
-      const auto q = static_cast<std::uint32_t>(fixed::mul_round<30>(p32, gx) >> q_shift);  // < 2^31
+      const auto q = static_cast<std::uint32_t>(fixed::mul_round<30>(p32, gx));  // < 2^31
       std::int64_t inner = 0;
       const Unit* gv = gv_.data();
       for (VoltsWide* const row_end = w + nv; w != row_end; ++w, ++gv) {
@@ -178,10 +197,8 @@ class AdaptiveNnController {
         const std::int32_t g = gv->raw;
         inner = fixed::smlal(inner, static_cast<std::int32_t>(wv >> 32), g >> 1);
         const std::int64_t leaked = wv - fixed::round_mulhi_64x32(wv, leak_m, leak_s);  // |leak| <= |W|
-        const std::uint64_t qg = fixed::umlal(inc_half, q, static_cast<std::uint32_t>(g));  // < 2^61
-        const std::int64_t increment = kHuge ? fixed::shift_left_sat(static_cast<std::int64_t>(qg), -s)
-                                             : fixed::shr_small(static_cast<std::int64_t>(qg), s);
-        w->raw = fixed::add_sat_up(leaked, increment);
+        const std::uint64_t qg = fixed::umul(q, static_cast<std::uint32_t>(g));  // < 2^61
+        w->raw = fixed::add_sat_up(leaked, fixed::shift_left_sat(static_cast<std::int64_t>(qg), -s));
       }
       const auto inner_q24 = static_cast<std::int32_t>(fixed::round_shift<32>(inner));
       outer = fixed::smlal(outer, gx >> 1, inner_q24);

@@ -113,6 +113,17 @@ if(EXISTS ${repo}/firmware/app/servo_loop.hpp AND TARGET hddservo_core)
   endforeach()
 endif()
 
+# --- the NN weight pass: assembly vs its C++ reference on the core ------------------------------
+if(EXISTS ${repo}/firmware/control/nn_weights.hpp AND TARGET hddservo_core)
+  hddservo_cortex_m_image(nn_weights_check BOARD ${board}
+    SOURCES nn_weights_check.cpp LIBS hddservo_core hddservo_cortex_m_semihosted)
+  add_test(NAME target.nn_weights.qemu
+    COMMAND ${repo}/scripts/run-qemu --board ${board} $<TARGET_FILE:nn_weights_check>)
+  set_tests_properties(target.nn_weights.qemu PROPERTIES PASS_REGULAR_EXPRESSION " mismatches=0" TIMEOUT 120)
+  add_test(NAME target.nn_weights.check
+    COMMAND ${repo}/scripts/check-image $<TARGET_FILE:nn_weights_check> ${budgets}/default.txt)
+endif()
+
 # --- run-qemu and the startup/fault path ---------------------------------------------------------
 hddservo_cortex_m_image(exit_fault BOARD ${board} SOURCES exit_fault.cpp LIBS hddservo_cortex_m_semihosted)
 add_test(NAME target.exit_fault.qemu
