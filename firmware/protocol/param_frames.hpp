@@ -16,6 +16,11 @@
 //
 // e.g. stage nn_lambda (id 20) = 600.0 (Q16: 0x02580000) and commit it on node 1:
 //   cansend vcan0 601#1101140000580200 ; cansend vcan0 601#1202
+//
+// Byte 0 = 0x50..0x53 on the same ids is the write lock's (security/unlock_frames.hpp,
+// docs/security.md): 601#5001 challenge request (-> 0x281 CHALLENGE), 681#<tag> the response,
+// 601#51 lock, 601#52 status (-> 0x581 [cmd status detail failures unlock_left(u16) backoff(u16)]).
+// WRITE, COMMIT, ROLLBACK and MODE need the drive unlocked (else status 05 locked).
 #pragma once
 
 #include <cstdint>

@@ -3,7 +3,12 @@
 //
 //   servo-fw [--bus vcan0] [--node 1] [--params gains.toml] [--controller nn] [--scenario sine200]
 //            [--hold-ms 500] [--peer-timeout-s 2] [--record fw.csv]
+//            [--key-file drive.key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] | [--no-write-lock]
 //
+// Parameter writes, commits and mode changes need an unlock (docs/security.md): the drive's key
+// comes from --key-file or, without it, is the one provisioned at build time
+// (HDDSERVO_DEVICE_KEY_HEX; the published development key unless set). --no-write-lock opens
+// writes to anyone on the bus (bench only).
 // Exit status: 0 after the plant's last sample; 2 bad arguments or parameters; 3 the plant went
 // silent for --peer-timeout-s (killed, hung or never started); 4 CAN setup failed.
 #include <CLI/CLI.hpp>
@@ -20,6 +25,10 @@
 #include "hal/socketcan/latency_histogram.hpp"
 #include "hil/firmware_node.hpp"
 #include "hil/process_clock.hpp"
+#include "security/device_key.hpp"
+#include "security/unlock.hpp"
+#include "unlock/epoch_store.hpp"
+#include "unlock/unlock_host.hpp"
 #include "hostlib/csv.hpp"
 #include "hostlib/param_file.hpp"
 #include "loop/trajectory.hpp"
@@ -49,6 +58,20 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--peer-timeout-s", peer_timeout_s, "give up when the plant is silent this long")->check(CLI::PositiveNumber);
   app.add_option("--record", record_path, "write every sample's signals (CSV) at the end");
+  std::string key_file, epoch_file;
+  long long device_id = -1;
+  double unlock_timeout_s = 30;
+  bool no_write_lock = false;
+  auto* key_opt = app.add_option("--key-file", key_file, "the drive's 128-bit key (32 hex digits); default: the build-time key")
+                      ->check(CLI::ExistingFile);
+  auto* dev_opt = app.add_option("--device-id", device_id, "32-bit device id in the unlock MAC (default: the node id)")
+                      ->check(CLI::Range(0LL, 0xFFFFFFFFLL));
+  auto* epoch_opt = app.add_option("--epoch-file", epoch_file,
+                                   "challenge boot counter, persisted (default: none; getrandom() entropy keeps runs apart)");
+  auto* timeout_opt = app.add_option("--unlock-timeout-s", unlock_timeout_s, "an unlock ends after this long without an authorized command")
+                          ->check(CLI::Range(0.1, 3600.0));
+  auto* open_opt = app.add_flag("--no-write-lock", no_write_lock, "BENCH ONLY: accept parameter writes from anyone on the bus");
+  open_opt->excludes(key_opt)->excludes(dev_opt)->excludes(epoch_opt)->excludes(timeout_opt);
   CLI11_PARSE(app, argc, argv);
 
   params::ParamSet set = params::default_params();
@@ -83,6 +106,40 @@ int main(int argc, char** argv) {
   options.hold_limit = std::chrono::nanoseconds(static_cast<std::int64_t>(hold_ms * 1e6));
   options.peer_timeout = std::chrono::nanoseconds(static_cast<std::int64_t>(peer_timeout_s * 1e9));
   auto fw = std::make_unique<hil::FirmwareNode<hal::socketcan::CanSocket>>(*can, options);
+
+  // The write lock: on unless --no-write-lock.
+  std::unique_ptr<security::UnlockSession> lock;
+  unlock::VolatileEpochStore volatile_epochs;
+  std::unique_ptr<unlock::FileEpochStore> file_epochs;
+  if (no_write_lock) {
+    std::fprintf(stderr, "servo-fw: WARNING: --no-write-lock: parameter writes are open to anyone on %s\n", bus.c_str());
+  } else {
+    security::DeviceKey key = security::build_time_key();
+    std::string key_source = security::build_time_key_is_development_default() ? "the build-time DEVELOPMENT key (published, not secret)"
+                                                                              : "the build-time key";
+    if (!key_file.empty()) {
+      std::string error;
+      const auto k = unlock::read_key_file(key_file, &error);
+      if (!k) {
+        std::fprintf(stderr, "servo-fw: --key-file: %s\n", error.c_str());
+        return 2;
+      }
+      key = *k;
+      key_source = "key file " + key_file;
+    }
+    security::UnlockConfig config;
+    config.inactivity_timeout_ms = static_cast<std::uint32_t>(unlock_timeout_s * 1000.0);
+    const auto id = device_id >= 0 ? static_cast<std::uint32_t>(device_id) : static_cast<std::uint32_t>(node);
+    lock = std::make_unique<security::UnlockSession>(key, id, config);
+    if (!epoch_file.empty()) file_epochs = std::make_unique<unlock::FileEpochStore>(epoch_file);
+    security::NonceEpochStore& epochs = file_epochs ? static_cast<security::NonceEpochStore&>(*file_epochs) : volatile_epochs;
+    if (!lock->begin(epochs, unlock::boot_entropy())) {
+      std::fprintf(stderr, "servo-fw: %s: cannot read or persist the challenge counter: the drive stays locked\n", epoch_file.c_str());
+    }
+    std::fprintf(stderr, "servo-fw: write lock on (device id %u, %s, unlock ends after %.1f s idle)\n", id, key_source.c_str(),
+                 unlock_timeout_s);
+    fw->set_write_lock(lock.get());
+  }
   std::size_t bad = 0;
   if (const auto st = fw->loop().stage(set, bad); st != params::ParamStatus::ok) {
     std::fprintf(stderr, "servo-fw: parameter %s: %s\n", params::kParamTable[bad].name.data(), params::to_string(st).data());

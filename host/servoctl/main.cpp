@@ -5,6 +5,7 @@
 //   servoctl set NAME VALUE          (staged; `commit` applies the whole staged set at a sample boundary)
 //   servoctl commit | rollback | discard
 //   servoctl adapt freeze|run|reset
+//   servoctl unlock --key-file drive.key [--device-id N] | lock | status
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
 // so servoctl converts user units with the drive's own table, whatever firmware it runs.
@@ -21,109 +22,14 @@
 #include <string>
 #include <vector>
 
+#include "commands.hpp"
+#include "drive.hpp"
 #include "hal/socketcan/can_socket.hpp"
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
 
-namespace {
-using namespace hddservo;
-using protocol::ParamCommand;
-using protocol::ParamRequest;
-using protocol::ParamResponse;
-
-struct NoAnswer : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-struct Refused : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-class Drive {
- public:
-  Drive(hal::socketcan::CanSocket& can, std::uint8_t node, std::chrono::milliseconds timeout) : can_(can), node_(node), timeout_(timeout) {}
-
-  ParamResponse ask(ParamRequest q) {
-    q.seq = ++seq_;
-    hal::CanFrame f{};
-    f.id = protocol::frame_id(protocol::kParamRequestBase, node_);
-    f.length = protocol::encode(q, f.data.data());
-    if (can_.send(f) != hal::CanSendStatus::ok) throw NoAnswer(fmt::format("{}: could not send the request", can_.interface_name()));
-    const auto deadline = std::chrono::steady_clock::now() + timeout_;
-    for (;;) {
-      const auto left = deadline - std::chrono::steady_clock::now();
-      hal::CanFrame in;
-      if (left <= std::chrono::nanoseconds::zero() || !can_.receive_wait(in, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
-        throw NoAnswer(fmt::format("no answer from node {} on {} within {} ms: is the drive (servo-fw) running?", node_,
-                                   can_.interface_name(), timeout_.count()));
-      ParamResponse r;
-      if (in.id != protocol::frame_id(protocol::kParamResponseBase, node_) || protocol::decode(in.data.data(), in.length, r) != protocol::DecodeError::none)
-        continue;
-      if (r.seq == q.seq) return r;
-    }
-  }
-
-  // Metadata of every parameter, as the drive describes it.
-  struct Param {
-    std::uint8_t id;
-    std::int8_t frac_bits;
-    std::uint8_t flags;
-    std::string name, unit;
-    std::int32_t min, max, def;
-  };
-  const std::vector<Param>& table() {
-    if (!table_.empty()) return table_;
-    const auto info = ok(ask({ParamCommand::get_info, 0, 0, 0, 0}), "get_info");
-    for (std::uint8_t i = 0; i < info.arg; ++i) {
-      const auto h = ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeHeader, 0}), "describe").data;
-      Param p{static_cast<std::uint8_t>(h & 0xFF), static_cast<std::int8_t>((h >> 8) & 0xFF), static_cast<std::uint8_t>((h >> 16) & 0xFF), {}, {}, 0, 0, 0};
-      p.name = text(i, protocol::kDescribeNameChunk);
-      p.unit = text(i, protocol::kDescribeUnitChunk);
-      p.min = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMin, 0}), "describe").data);
-      p.max = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMax, 0}), "describe").data);
-      p.def = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeDefault, 0}), "describe").data);
-      table_.push_back(p);
-    }
-    return table_;
-  }
-
-  const Param& find(const std::string& name) {
-    for (const auto& p : table())
-      if (p.name == name) return p;
-    throw std::invalid_argument(fmt::format("unknown parameter '{}' (servoctl list shows them)", name));
-  }
-
-  static ParamResponse ok(const ParamResponse& r, const char* what) {
-    if (r.status != params::ParamStatus::ok) throw Refused(fmt::format("{}: refused: {}", what, params::to_string(r.status)));
-    return r;
-  }
-
- private:
-  std::string text(std::uint8_t index, std::uint8_t base) {
-    std::string s;
-    for (std::uint8_t k = 0; k < protocol::kMaxNameChunks; ++k) {
-      const auto c = ok(ask({ParamCommand::describe, 0, index, static_cast<std::uint8_t>(base + k), 0}), "describe").data;
-      for (int b = 0; b < 4; ++b) {
-        const char ch = static_cast<char>((c >> (8 * b)) & 0xFF);
-        if (ch == 0) return s;
-        s += ch;
-      }
-    }
-    return s;
-  }
-
-  hal::socketcan::CanSocket& can_;
-  std::uint8_t node_;
-  std::chrono::milliseconds timeout_;
-  std::uint8_t seq_ = 0;
-  std::vector<Param> table_;
-};
-
-double user(const Drive::Param& p, std::int32_t raw) { return std::ldexp(static_cast<double>(raw), -p.frac_bits); }
-std::string shown(const Drive::Param& p, std::int32_t raw) {
-  return p.unit.empty() ? fmt::format("{}", user(p, raw)) : fmt::format("{:.7g} {}", user(p, raw), p.unit);
-}
-}  // namespace
+using namespace servoctl;
 
 int main(int argc, char** argv) {
   CLI::App app{"servoctl: tune a drive over CAN (user units in and out)"};
@@ -148,12 +54,15 @@ int main(int argc, char** argv) {
   auto* discard = app.add_subcommand("discard", "drop staged changes");
   auto* adapt = app.add_subcommand("adapt", "adaptation: freeze | run | reset");
   adapt->add_option("WHAT", adapt_what)->required()->check(CLI::IsMember({"freeze", "run", "reset"}));
+  SecurityCommands security_commands;
+  security_commands.add(app);
   CLI11_PARSE(app, argc, argv);
 
   std::unique_ptr<hal::socketcan::CanSocket> can;
   try {
     hal::socketcan::CanSocketOptions o;
-    o.filters = {hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, static_cast<std::uint8_t>(node)), 0x7FF, false}};
+    o.filters = {hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, static_cast<std::uint8_t>(node)), 0x7FF, false},
+                 hal::CanFilter{protocol::frame_id(security::kChallengeBase, static_cast<std::uint8_t>(node)), 0x7FF, false}};
     can = std::make_unique<hal::socketcan::CanSocket>(bus, o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "servoctl: %s\n", e.what());
@@ -161,7 +70,8 @@ int main(int argc, char** argv) {
   }
   Drive drive(*can, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms));
   try {
-    if (list->parsed()) {
+    if (security_commands.run(drive)) {
+    } else if (list->parsed()) {
       std::printf("%-22s %-20s %-26s %s\n", "name", "value", "range", "default");
       for (const auto& p : drive.table()) {
         const auto v = static_cast<std::int32_t>(Drive::ok(drive.ask({ParamCommand::read, 0, p.id, 0, 0}), "read").data);

@@ -24,6 +24,7 @@
 #include "hal/servo_app.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
+#include "security/unlock_service.hpp"
 
 namespace hddservo::hil {
 
@@ -95,6 +96,7 @@ struct FirmwareCounters {
   std::uint64_t malformed = 0;      // our ids with a wrong length or undefined bits
   std::uint64_t unknown_ids = 0;    // frames for other ids (other nodes are filtered out by the socket)
   std::uint64_t param_requests = 0; // parameter protocol requests answered (malformed ones included)
+  std::uint64_t security_requests = 0; // unlock protocol frames answered (challenge, response, lock, status)
   std::uint64_t safe_zero_events = 0;
 };
 
@@ -118,7 +120,14 @@ class FirmwareNode {
   NodeEvent on_frame(const hal::CanFrame& f, std::int64_t now_ns) {
     heartbeat_if_due(now_ns);
     if (!f.extended && f.id == protocol::frame_id(protocol::kParamRequestBase, options_.node)) {
-      answer_param_request(f, now_ns);
+      if (!f.fd && security::is_security_request(f.data.data(), f.length))
+        answer_security(security::handle_security_request(lock_, f.data.data(), f.length, now_ms(now_ns)));
+      else
+        answer_param_request(f, now_ns);
+      return NodeEvent::none;
+    }
+    if (!f.extended && f.id == protocol::frame_id(security::kUnlockResponseBase, options_.node)) {
+      answer_security(security::handle_unlock_response(lock_, f.data.data(), f.fd ? std::uint8_t{0} : f.length, now_ms(now_ns)));
       return NodeEvent::none;
     }
     if (f.extended || f.id != protocol::frame_id(protocol::kSampleBase, options_.node)) {
@@ -171,6 +180,7 @@ class FirmwareNode {
       ++counters_.safe_zero_events;
       board_.dac.index = expected_;  // the sample that did not come
       app_.safe_state();
+      if (lock_) lock_->lock();  // a fault ends the unlock (docs/security.md)
       send_fault(protocol::kFaultSamplesStopped);
       return NodeEvent::safe_zero;
     }
@@ -198,18 +208,34 @@ class FirmwareNode {
 
  // The background work of the Linux firmware: a parameter request, answered at once. (On the MCU
   // this is ServoApp's service(); here the same ParamService runs between SAMPLE frames.)
-  // Without a write lock attached (set_write_lock) writes are open: a bench set-up.
-  void set_write_lock(security::UnlockSession* lock) { params_.set_lock(lock); }
+  // Without a write lock attached (set_write_lock) writes are open: a bench set-up. The node
+  // routes the unlock frames (challenge request / response / lock / status) to it.
+  void set_write_lock(security::UnlockSession* lock) {
+    lock_ = lock;
+    params_.set_lock(lock);
+  }
   const app::ParamService& param_service() const { return params_; }
+  app::ParamService& param_service() { return params_; }
 
  private:
+  static std::uint64_t now_ms(std::int64_t now_ns) { return static_cast<std::uint64_t>(now_ns / 1000000); }
+
+  void answer_security(const security::SecurityOut& o) {
+    ++counters_.security_requests;
+    hal::CanFrame out{};
+    out.id = protocol::frame_id(o.base, options_.node);
+    out.length = o.length;
+    for (std::uint8_t i = 0; i < o.length; ++i) out.data[i] = o.data[i];
+    (void)board_.can.send(out);
+  }
+
   void answer_param_request(const hal::CanFrame& f, std::int64_t now_ns) {
     ++counters_.param_requests;
     protocol::ParamRequest q;
     protocol::ParamResponse r;
     const auto err = f.fd ? protocol::DecodeError::wrong_length : protocol::decode(f.data.data(), f.length, q);
     if (err == protocol::DecodeError::none) {
-      r = params_.handle(q, static_cast<std::uint64_t>(now_ns / 1000000));
+      r = params_.handle(q, now_ms(now_ns));
     } else {
       // Echo a known command (too short, bad padding); anything else, a response code sent back
       // included, is answered as unknown.
@@ -238,6 +264,7 @@ class FirmwareNode {
   HilBoard<Can> board_;
   hal::ServoApp<HilBoard<Can>> app_;
   app::ParamService params_{app_.loop(), nullptr};
+  security::UnlockSession* lock_ = nullptr;
   FirmwareCounters counters_{};
   bool started_ = false;
   bool safe_zero_ = false;

@@ -1,0 +1,26 @@
+// servoctl subcommands beyond the parameter basics of main.cpp, one module per source file. Each
+// module adds its subcommands to the CLI and runs the one that was parsed (run() returns false
+// when none of its subcommands was). Errors are thrown as in main.cpp: Refused (exit 1),
+// std::invalid_argument and friends (exit 2), NoAnswer (exit 3).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "drive.hpp"
+
+namespace servoctl {
+
+// unlock --key-file F [--device-id N] | lock | status (security_commands.cpp)
+struct SecurityCommands {
+  CLI::App* unlock = nullptr;
+  CLI::App* lock = nullptr;
+  CLI::App* status = nullptr;
+  std::string key_file;
+  long long device_id = -1;
+  void add(CLI::App& app);
+  bool run(Drive& drive);
+};
+
+}  // namespace servoctl

@@ -1,0 +1,85 @@
+// servoctl unlock / lock / status: the drive's write lock (docs/security.md). The key stays on
+// this host: servoctl asks the drive for a challenge, computes the SipHash-2-4 response from the
+// key file and sends only the response.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "security/unlock_service.hpp"
+#include "unlock/unlock_host.hpp"
+
+namespace servoctl {
+namespace {
+using security::SecurityAck;
+using security::SecurityCommand;
+
+std::string hex(const std::uint8_t* b, std::size_t n) {
+  std::string s;
+  for (std::size_t i = 0; i < n; ++i) s += fmt::format("{:02x}", b[i]);
+  return s;
+}
+
+std::string describe(const SecurityAck& a) {
+  if (a.unlock_left_100ms == security::kNoWriteLock) return "no write lock fitted (bench drive: writes are open)";
+  std::string s = a.unlock_left_100ms ? fmt::format("unlocked, {:.1f} s left before the idle timeout", a.unlock_left_100ms / 10.0) : "locked";
+  if (a.failures) s += fmt::format(", {} consecutive wrong response(s)", a.failures);
+  if (a.backoff_left_100ms) s += fmt::format(", backing off for {:.1f} s", a.backoff_left_100ms / 10.0);
+  return s;
+}
+
+void refused_if(const SecurityAck& a, const char* what) {
+  if (a.status != params::ParamStatus::ok)
+    throw Refused(fmt::format("{}: refused: {}: {}", what, params::to_string(a.status), security::to_string(a.detail)));
+}
+}  // namespace
+
+void SecurityCommands::add(CLI::App& app) {
+  unlock = app.add_subcommand("unlock", "unlock parameter writes: challenge-response with the drive's key (the key never goes on the bus)");
+  unlock->add_option("--key-file", key_file, "the drive's key: 32 hex digits ('#' comment lines allowed)")->required()->check(CLI::ExistingFile);
+  unlock->add_option("--device-id", device_id, "the drive's device id (default: its node id)")->check(CLI::Range(0LL, 0xFFFFFFFFLL));
+  lock = app.add_subcommand("lock", "end the unlock now");
+  status = app.add_subcommand("status", "write lock state");
+}
+
+bool SecurityCommands::run(Drive& drive) {
+  if (unlock->parsed()) {
+    struct stat st {};
+    if (::stat(key_file.c_str(), &st) == 0 && (st.st_mode & 077) != 0)
+      std::fprintf(stderr, "servoctl: warning: %s is readable by group or others (chmod 600 it)\n", key_file.c_str());
+    std::string error;
+    const auto key = hddservo::unlock::read_key_file(key_file, &error);
+    if (!key) throw std::invalid_argument(error);
+    const auto id = device_id >= 0 ? static_cast<std::uint32_t>(device_id) : static_cast<std::uint32_t>(drive.node());
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto c = drive.ask_security({SecurityCommand::challenge_request, static_cast<std::uint8_t>(security::Purpose::configure)});
+    if (!c.is_challenge) {
+      refused_if(c.ack, "unlock");
+      std::printf("unlock: %s\n", describe(c.ack).c_str());
+      return true;
+    }
+    const security::Tag r = hddservo::unlock::compute_response(*key, c.challenge, id);
+    const auto a = drive.send_response(r);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    refused_if(a.ack, "unlock");
+    std::printf("unlocked: %s (challenge %s, response %s, round trip %.2f ms)\n", describe(a.ack).c_str(),
+                hex(c.challenge.data(), c.challenge.size()).c_str(), hex(r.data(), r.size()).c_str(), ms);
+    return true;
+  }
+  if (lock->parsed()) {
+    const auto a = drive.ask_security({SecurityCommand::lock, 0});
+    refused_if(a.ack, "lock");
+    std::printf("lock: %s\n", describe(a.ack).c_str());
+    return true;
+  }
+  if (status->parsed()) {
+    const auto a = drive.ask_security({SecurityCommand::status, 0});
+    refused_if(a.ack, "status");
+    std::printf("write lock: %s\n", describe(a.ack).c_str());
+    return true;
+  }
+  return false;
+}
+
+}  // namespace servoctl

@@ -1,0 +1,38 @@
+// The challenge generator's boot counter on Linux (security::NonceEpochStore): a small text file
+// written with write + fsync + rename before the first challenge of a run, or, without a file, a
+// store that always reads 0 (then getrandom() entropy keeps challenges of different runs apart;
+// docs/security.md, "Why a replay fails").
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "security/unlock.hpp"
+
+namespace hddservo::unlock {
+
+class FileEpochStore final : public security::NonceEpochStore {
+ public:
+  explicit FileEpochStore(std::string path) : path_(std::move(path)) {}
+  // A missing file reads as 0; an unreadable or malformed one fails (the drive then stays locked).
+  bool load(std::uint32_t& epoch) override;
+  bool store(std::uint32_t epoch) override;  // durable when it returns true
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+class VolatileEpochStore final : public security::NonceEpochStore {
+ public:
+  bool load(std::uint32_t& epoch) override {
+    epoch = 0;
+    return true;
+  }
+  bool store(std::uint32_t) override { return true; }
+};
+
+// 64 bits from getrandom(); 0 if the kernel has none to give.
+std::uint64_t boot_entropy();
+
+}  // namespace hddservo::unlock
