@@ -250,6 +250,8 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
       g.shift = 31;
     }
   }
+  nn.phi_max = control::VoltsWide::from_raw(set.get<ParamId::nn_phi_max>() == 0 ? fixed::kInt64Max
+                                                                                 : std::int64_t{set.get<ParamId::nn_phi_max>()} << 32);
   nn.pure_sign = set.get<ParamId::nn_boundary_layer>() == 0;
   nn.inv_boundary = ScaledGain{};
   if (!nn.pure_sign)

@@ -10,8 +10,10 @@
 // then forward-Euler updates, used from sample k+1 on:
 //   sigma^_k+1 = sigma^_k - T k_sigma (v_k r_k + sigma_sigma sigma^_k)      (15)
 //   m^_k+1     = m^_k     - T k_m (ddx_r,k r_k + sigma_m m^_k)              (16)
-//   phi^_k+1   = phi^_k   + T k_phi (|r_k| - sigma_phi phi^_k)              (17)
+//   phi^_k+1   = min(phi_max, phi^_k + T k_phi (|r_k| - sigma_phi phi^_k))  (17), projected
 //   W^_k+1     = W^_k     + T gamma (S_k |r_k| - sigma_w W^_k)              (18), Gamma = gamma I
+// The projection of phi^ onto [0, phi_max] is not in the paper (docs/control.md says why: with
+// sigma-modification alone phi^ ~ <|r|>/sigma_phi vanishes with the error); phi_max = 0 disables it.
 // The leakage factors T k sigma must be < 1 (checked when a parameter set is committed), so the
 // discrete leakage is a contraction like the continuous one.
 #pragma once
@@ -35,6 +37,7 @@ struct AdaptiveNnConfig {
   fixed::WideGain mass_leak;      // T k_m sigma_m
   fixed::ScaledGain phi_gain;     // |r| (Q14)        -> phi^ (Q59): T k_phi
   fixed::WideGain phi_leak;       // T k_phi sigma_phi
+  VoltsWide phi_max{fixed::kInt64Max};  // projection bound of phi^ (departure from eq. 17, docs/control.md)
   fixed::ScaledGain weight_gain;  // |r| (Q14)        -> W^ (Q59), times S_i: T gamma
   fixed::ScaledGain weight_leak;  // high word of W^ (Q27) -> W^ (Q59): T gamma sigma_w 2^32, shift in [1, 31]
   bool pure_sign = false;         // Phi == 0
@@ -126,7 +129,8 @@ class AdaptiveNnController {
       auto& est = est_;
       est.sigma_hat.raw = sub_sat_fast(est.sigma_hat.raw, add_sat_fast(apply_wide(c.sigma_gain, v_r), apply_wide(c.sigma_leak, est.sigma_hat.raw)));
       est.m_hat.raw = sub_sat_fast(est.m_hat.raw, add_sat_fast(apply_wide(c.mass_gain, a_r), apply_wide(c.mass_leak, est.m_hat.raw)));
-      est.phi_hat.raw = add_sat_fast(est.phi_hat.raw, sub_sat_fast(fixed::apply_u32(c.phi_gain, abs_r), apply_wide(c.phi_leak, est.phi_hat.raw)));
+      const std::int64_t phi_next = add_sat_fast(est.phi_hat.raw, sub_sat_fast(fixed::apply_u32(c.phi_gain, abs_r), apply_wide(c.phi_leak, est.phi_hat.raw)));
+      est.phi_hat.raw = phi_next > c.phi_max.raw ? c.phi_max.raw : phi_next;  // projection onto [0, phi_max] (the leakage keeps phi^ >= 0)
     }
     return u;
   }

@@ -26,7 +26,7 @@ namespace {
 struct ClosedLoopOptions {
   std::string plant = "hdd", controller = "nn", scenario = "sine200", params_file, out, plant_out;
   std::vector<std::string> overrides;
-  double duration_s = 1.5, transient_s = 0.5;
+  double duration_s = 1.5, transient_s = 0.5, settle_band = 0.05;
   bool no_delay = false;
 };
 
@@ -55,6 +55,7 @@ int run_closed_loop(const ClosedLoopOptions& o) {
   if (!o.plant_out.empty()) hostlib::write_file_atomically(o.plant_out, loop::plant_csv(run.plant));
   loop::MetricOptions mo;
   mo.transient_s = o.transient_s;
+  mo.settle_band = o.settle_band;
   const loop::Metrics m = loop::compute_metrics(run.firmware, mo);
   std::printf("closed-loop: %u samples in %.3f s wall: %.0f samples/s, %.0fx real time (recording every sample)\n", samples, wall_s,
               samples / wall_s, o.duration_s / wall_s);
@@ -62,7 +63,7 @@ int run_closed_loop(const ClosedLoopOptions& o) {
               o.controller.c_str(), o.scenario.c_str(), plant.name.c_str(), o.duration_s, m.rms_error_um, m.peak_error_um, o.transient_s,
               m.rms_command_V, m.peak_command_V);
   if (m.steps)
-    std::printf("  %d steps: overshoot %.1f%% mean, %.1f%% worst; settling (+-%.0f%% band) %.2f ms mean, %.2f ms worst, %d not settled\n",
+    std::printf("  %d steps: overshoot %.1f%% mean, %.1f%% worst; settling (+-%.1f%% band) %.2f ms mean, %.2f ms worst, %d not settled\n",
                 m.steps, m.overshoot_pct_mean, m.overshoot_pct_worst, 100 * mo.settle_band, m.settling_ms_mean, m.settling_ms_worst,
                 m.steps_not_settled);
   if (o.controller == "nn")
@@ -82,6 +83,8 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
   sub->add_option("--scenario", options->scenario, "sine100 | sine200 | step0.5 | step5");
   sub->add_option("--duration-s", options->duration_s, "simulated time")->check(CLI::PositiveNumber);
   sub->add_option("--transient-s", options->transient_s, "metrics use t >= this");
+  sub->add_option("--settle-band", options->settle_band, "settling band as a fraction of the step (default 0.05)")
+      ->check(CLI::Range(1e-6, 1.0));
   sub->add_option("--params", options->params_file, "parameter file (TOML, user units)")->check(CLI::ExistingFile);
   sub->add_option("--set", options->overrides, "NAME=VALUE in user units (repeatable)");
   sub->add_option("--out", options->out, "firmware view of every sample (CSV, servo-report reads it)");

@@ -141,6 +141,9 @@ class TwinLoop {
     est_.sigma_hat -= T * k_sigma * (s.v_um_s * r + param<ParamId::nn_sigma_sigma>(p_) * est_.sigma_hat);
     est_.m_hat -= T * k_m * (ddx_r * r + param<ParamId::nn_sigma_m>(p_) * est_.m_hat);
     est_.phi_hat += T * k_phi * (abs_r - param<ParamId::nn_sigma_phi>(p_) * est_.phi_hat);
+    // Projection onto [0, phi_max] (docs/control.md: departure from eq. 17); 0 means no bound.
+    const double phi_max = param<ParamId::nn_phi_max>(p_);
+    if (phi_max > 0 && est_.phi_hat > phi_max) est_.phi_hat = phi_max;
     const double sigma_w = param<ParamId::nn_sigma_w>(p_);
     for (int n = 0; n < nodes; ++n) {
       auto& w = est_.w_hat[static_cast<std::size_t>(n)];

@@ -52,6 +52,9 @@ TEST(ParamTable, DefaultsReadBackInUserUnits) {
   EXPECT_NEAR(value(ParamId::nn_k_m), 7e-16, 7e-16 * 1e-5);
   EXPECT_NEAR(value(ParamId::nn_sigma_m), 1.4e14, 1.4e14 * 1e-6);
   EXPECT_DOUBLE_EQ(value(ParamId::nn_sigma_w), 5e4);
+  EXPECT_DOUBLE_EQ(value(ParamId::nn_sigma_phi), 1e3);
+  EXPECT_DOUBLE_EQ(value(ParamId::nn_boundary_layer), 40.0);
+  EXPECT_NEAR(value(ParamId::nn_phi_max), 6e-3, 6e-3 * 1e-6);
 }
 
 TEST(ServoLoopParams, OutOfRangeIsRejectedAndActiveSetUnchanged) {

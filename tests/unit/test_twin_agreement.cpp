@@ -120,3 +120,48 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 }  // namespace
+
+namespace {
+
+// phi^ with and without its projection bound (docs/control.md, departure from eq. 17): with the
+// bound it reaches nn_phi_max and never exceeds it, in the fixed point and in the twin; without
+// (nn_phi_max = 0, the paper's law) the same run takes it above that value, so the bound acts.
+double peak_phi_hat(std::int32_t phi_max_raw, double* twin_peak) {
+  auto set = params::default_params();
+  params::apply_scenario(set, params::Scenario::step5);
+  set.set<ParamId::controller>(2);
+  set.set<ParamId::nn_phi_max>(phi_max_raw);
+  app::ServoLoop loop;
+  std::size_t bad = 0;
+  EXPECT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  twin::TwinLoop twin(set);
+  testing_support::DoubleIntegrator plant;
+  double peak = 0, u_held = 0;
+  *twin_peak = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const std::int32_t counts = plant.adc_counts();
+    const std::int16_t dac = loop.step(counts);
+    twin.step(counts);
+    peak = std::max(peak, real(loop.nn().estimates().phi_hat));
+    *twin_peak = std::max(*twin_peak, twin.estimates().phi_hat);
+    plant.advance(u_held);
+    u_held = dac * kDacVoltsPerCount;
+  }
+  return peak;
+}
+
+TEST(PhiHatProjection, ReachesTheBoundAndNeverExceedsItWithoutTheBoundItWouldGoHigher) {
+  const auto def = params::default_params();
+  const std::int32_t bound_raw = def.get<ParamId::nn_phi_max>();
+  ASSERT_GT(bound_raw, 0) << "the default law has a bound";
+  const double bound = std::ldexp(static_cast<double>(bound_raw), -27);
+  double twin_peak = 0;
+  const double peak = peak_phi_hat(bound_raw, &twin_peak);
+  EXPECT_EQ(peak, bound);  // Q27 << 32 is exact in Q59 and in double
+  EXPECT_EQ(twin_peak, bound);
+  const double free_peak = peak_phi_hat(0, &twin_peak);
+  EXPECT_GT(free_peak, 1.5 * bound);
+  EXPECT_NEAR(free_peak, twin_peak, 0.01 * twin_peak);
+}
+
+}  // namespace
