@@ -17,8 +17,8 @@
 // Invariants (a violation aborts with a message; the sanitizers catch the rest):
 //  - every frame on 0x600+n gets exactly one answer (0x580+n, or a CHALLENGE 0x280+n for a
 //    challenge request), classic, 8 bytes, that decodes with the protocol's own decoders and echoes
-//    the command and sequence number; 0x680+n gets at most one answer (SECURITY_ACK 0x53); no
-//    other frame gets one;
+//    the command and sequence number; 0x680+n gets exactly one answer (SECURITY_ACK 0x53); no
+//    other frame gets one; a STATUS ACK reports time left exactly when the session is unlocked;
 //  - a refused request leaves the active set, the staged set, the generation and the pending
 //    commit byte-identical;
 //  - while the drive is locked, a decoded write / commit / rollback / mode change is answered
@@ -199,8 +199,8 @@ class Harness {
                  answers.size());
       check_request_answer(f, answers[0], before, unlocked_before);
     } else if (unlock_response) {
-      FUZZ_CHECK(answers.size() <= 1, "UNLOCK_RESPONSE: %zu answers", answers.size());
-      if (!answers.empty()) {
+      FUZZ_CHECK(answers.size() == 1, "UNLOCK_RESPONSE: %zu answers", answers.size());
+      {
         sec::SecurityAck ack;
         FUZZ_CHECK(answers[0].id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
                        sec::decode(answers[0].data.data(), answers[0].length, ack) == protocol::DecodeError::none &&
@@ -227,6 +227,9 @@ class Harness {
       sec::SecurityAck ack;
       FUZZ_CHECK(sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none, "an ACK that does not decode");
       FUZZ_CHECK(a.data[0] == cmd, "ACK echoes %02x for command %02x", a.data[0], cmd);
+      if (ack.command == sec::SecurityCommand::status && ack.status == params::ParamStatus::ok)
+        FUZZ_CHECK((ack.unlock_left_100ms > 0) == lock_.unlocked(now_ms_), "STATUS says %u x 100 ms left, session %s",
+                   ack.unlock_left_100ms, lock_.unlocked(now_ms_) ? "unlocked" : "locked");
       FUZZ_CHECK(after == before, "a security request changed the parameter sets");
       return;
     }
@@ -326,8 +329,8 @@ class Harness {
     FUZZ_CHECK(snapshot() == before, "idle changed the parameter sets");
   }
 
-  // The tuning host, which has the key: over CAN if the node answers the security frames,
-  // else (a node without the routing) straight on the session the node gates with.
+    // The tuning host, which has the key: over CAN when the node answers the security frames
+  // (FirmwareNode does), else straight on the session the node gates with.
   void legitimate_unlock() {
     CanFrame q{};
     q.id = protocol::frame_id(sec::kSecurityRequestBase, kNode);
