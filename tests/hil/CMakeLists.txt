@@ -50,10 +50,10 @@ add_test(NAME vm_servoctl
           ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml ${CMAKE_CURRENT_SOURCE_DIR}/guest/servoctl.sh -- sh servoctl.sh)
 set_tests_properties(vm_servoctl PROPERTIES
   LABELS "vm;hil" TIMEOUT 240 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
-# The python-can example against servo-fw (about 3 min: Python starts slowly on the emulated CPU).
+# The python-can example against servo-fw (3.5-5 min: Python starts slowly on the emulated CPU).
 add_test(NAME vm_python_example
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm_python_example.sh ${VCAN_VM} $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant>
           $<TARGET_FILE:servoctl> ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml ${PROJECT_SOURCE_DIR}/examples/python/set_gain.py
           ${CMAKE_CURRENT_SOURCE_DIR}/guest/python_example.sh)
 set_tests_properties(vm_python_example PROPERTIES
-  LABELS "vm;hil" TIMEOUT 400 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
+  LABELS "vm;hil" TIMEOUT 600 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)

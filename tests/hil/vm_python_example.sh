@@ -9,4 +9,4 @@ here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 /usr/bin/python3 "$here/stage_python.py" "$tmp/py" "$example"
-exec "$vm" run --timeout 330 --copy "$fw" "$plant" "$servoctl" "$toml" "$tmp/py" "$example" "$guest" -- sh "$(basename "$guest")"
+exec "$vm" run --timeout 480 --copy "$fw" "$plant" "$servoctl" "$toml" "$tmp/py" "$example" "$guest" -- sh "$(basename "$guest")"

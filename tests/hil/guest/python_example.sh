@@ -28,6 +28,18 @@ wait $plant
 wait $fw
 py --timeout-s 0.2 pid_kp > out/gone.txt 2>&1; s=$?
 [ $s -eq 3 ] && grep -q "no answer" out/gone.txt && ok "no drive: exit 3" || { fail "no drive exit $s"; cat out/gone.txt; }
+# A drive with its write lock on (servo-fw's default when it has --no-write-lock): refused, exit 1.
+if [ -n "$lockflag" ]; then
+  ./servo-fw --scenario step5 --controller pid 2>out/fw2.log &
+  fw2=$!
+  ./hil-plant --plant hdd.toml --duration-s 6 2>out/plant2.log &
+  plant2=$!
+  sleep 1
+  py pid_kp 0.05 > out/locked.txt 2>&1; s=$?
+  [ $s -eq 1 ] && grep -q "locked" out/locked.txt && ok "locked drive: $(cat out/locked.txt)" || { fail "locked drive exit $s"; cat out/locked.txt; }
+  wait $plant2
+  wait $fw2
+fi
 # The commit landed on a sample boundary: the generation column of the firmware record steps 1 -> 2.
 gens=$(cut -d, -f14 out/fw.csv | tail -n +2 | uniq | tr '\n' ' ')
 [ "$gens" = "1 2 " ] && ok "generations in the firmware record: $gens" || fail "generations: '$gens'"
