@@ -1,7 +1,7 @@
 // hddservo firmware for the STM32G0B1: ServoApp over the G0B1 board.
 //   TIM6_DAC_LPTIM1 (IRQ 17, priority 0)  the sample interrupt: ADC latch -> step -> DAC write
 //   TIM16_FDCAN_IT0 (IRQ 21, priority 2)  counts RX FIFO 0 message-lost events
-//   main, background                      CAN service (stm32_common/firmware.hpp)
+//   main, background                      ServoApp::service(): CAN parameter service, HEARTBEAT, FAULT
 //   HardFault / Default_Handler           board_safe_state(): amplifier off + zero code, first
 // Note: the adaptive NN law does not fit the 100 us period on this core (docs/targets.md); PID does.
 #include "cortex_m/startup.h"
@@ -12,7 +12,7 @@ namespace {
 using hddservo::stm32g0::Board;
 using hddservo::stm32g0::G0B1;
 Board board;
-hddservo::hal::ServoApp<Board> app{board};
+hddservo::hal::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
 bool clock_ok = false;
 }  // namespace
 

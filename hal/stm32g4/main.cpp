@@ -1,7 +1,7 @@
 // hddservo firmware for the STM32G474: ServoApp over the G474 board.
 //   TIM6_DAC (IRQ 54, priority 0)   the sample interrupt: ADC latch -> ServoLoop::step -> DAC write
 //   FDCAN1_IT0 (IRQ 21, priority 8) counts RX FIFO 0 message-lost events
-//   main, background                CAN service (stm32_common/firmware.hpp)
+//   main, background                ServoApp::service(): CAN parameter service, HEARTBEAT, FAULT
 //   HardFault / Default_Handler     board_safe_state(): amplifier off + zero code, first
 #include "cortex_m/startup.h"
 #include "stm32_common/firmware.hpp"
@@ -11,7 +11,7 @@ namespace {
 using hddservo::stm32g4::Board;
 using hddservo::stm32g4::G474;
 Board board;                                  // static storage: no large objects on the stack
-hddservo::hal::ServoApp<Board> app{board};
+hddservo::hal::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
 bool clock_ok = false;                        // .bss: zero before board_early_init runs
 }  // namespace
 

@@ -124,6 +124,17 @@ if(EXISTS ${repo}/firmware/control/nn_weights.hpp AND TARGET hddservo_core)
     COMMAND ${repo}/scripts/check-image $<TARGET_FILE:nn_weights_check> ${budgets}/default.txt)
 endif()
 
+# --- the interrupt split: ServoApp::service() in thread mode, the sample step in SysTick ----------
+if(TARGET hddservo_stm32_common AND TARGET hddservo_core)
+  hddservo_cortex_m_image(servo_service BOARD ${board}
+    SOURCES servo_service.cpp LIBS hddservo_stm32_common hddservo_hal hddservo_core hddservo_cortex_m_semihosted)
+  add_test(NAME target.servo_service.qemu
+    COMMAND ${repo}/scripts/run-qemu --board ${board} --icount 10 --timeout 120 $<TARGET_FILE:servo_service>)
+  set_tests_properties(target.servo_service.qemu PROPERTIES PASS_REGULAR_EXPRESSION " failures=0" TIMEOUT 150)
+  add_test(NAME target.servo_service.check
+    COMMAND ${repo}/scripts/check-image $<TARGET_FILE:servo_service> ${budgets}/default.txt)
+endif()
+
 # --- run-qemu and the startup/fault path ---------------------------------------------------------
 hddservo_cortex_m_image(exit_fault BOARD ${board} SOURCES exit_fault.cpp LIBS hddservo_cortex_m_semihosted)
 add_test(NAME target.exit_fault.qemu

@@ -1,32 +1,51 @@
 // ServoApp<Board>: where a HAL backend meets ServoLoop. The same class runs on the MCU (interrupt
-// handlers call it) and in the Linux firmware process (the SAMPLE frame's arrival is the sample
-// interrupt).
+// handlers and the background loop call it) and in the Linux firmware process (the SAMPLE frame's
+// arrival is the sample interrupt; FirmwareNode answers CAN itself, with this class's ParamService).
 //
 // The interrupt split of a real drive:
 //   on_sample_interrupt()  highest priority, 10 kHz: latch the ADC, run ServoLoop::step, write the
 //                          DAC. Nothing else: no CAN, no parameter work, no telemetry packing.
 //   service()              background (lowest priority or main loop): the slow work - CAN
-//                          receive/transmit, parameter staging (which ServoLoop::stage() derives
-//                          outside the step), telemetry packing from the last SampleRecord.
+//                          receive/transmit, parameter requests (ParamService; a COMMIT derives
+//                          the set with ServoLoop::stage() here, the step swaps it in at the next
+//                          sample boundary), HEARTBEAT at 10 Hz, FAULT when the fault flags change.
+//                          Telemetry packing from the last SampleRecord goes here too (later).
 // A fault handler calls safe_state() first: the VCM current goes to zero before anything else.
+//
+// What the two contexts share: ServoLoop's double-buffered parameters and request counters (one
+// writer each, no read-modify-write), the sample counter (written by the interrupt), the last
+// SampleRecord (single-byte fields read by the background: never torn).
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 
+#include "app/param_service.hpp"
 #include "app/servo_loop.hpp"
 #include "control/signals.hpp"
 #include "hal/interfaces.hpp"
+#include "hal/param_can.hpp"
+#include "protocol/frames.hpp"
 
 namespace hddservo::hal {
+
+// What service() did, for tests and diagnostics (background context only).
+struct ServiceCounters {
+  std::uint32_t param_requests = 0;   // answered (the response sent, or held until TX had room)
+  std::uint32_t other_frames = 0;     // received, not for this node's parameter service
+  std::uint32_t response_retries = 0; // passes that found the TX queue still full for a response
+  std::uint32_t heartbeats = 0;
+  std::uint32_t faults_reported = 0;
+};
 
 template <Board B>
 class ServoApp {
  public:
   static_assert(B::Timer::kPeriod_ns == 1000000000u / control::kSampleRate_Hz,
                 "the sample timer's period must be the period the control law was discretized for");
+  static constexpr std::uint32_t kHeartbeatSamples = static_cast<std::uint32_t>(control::kSampleRate_Hz / 10);
 
-  explicit ServoApp(B& board) : board_(board) {}
+  explicit ServoApp(B& board, std::uint8_t node = 1) : board_(board), node_(node) {}
 
   void on_sample_interrupt() {
     const AdcSample sample = board_.adc.read();
@@ -39,17 +58,111 @@ class ServoApp {
     samples_.store(samples_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   }
 
+  // One pass of the background work; the main loop calls it forever. Bounded: at most one
+  // received frame and one parameter response per pass, so the heartbeat never waits behind a
+  // stream of frames. A response
+  // that finds the TX queue full is held and sent first on the next pass, and no further request
+  // is taken from the RX queue until it went out (a request is never answered twice nor dropped;
+  // while held, the controller's RX FIFO fills and counts what it loses).
+  void service() {
+    update_clock();
+    report_status();
+    CanFrame rx;
+    if (response_held_) {
+      if (board_.can.send(held_) == CanSendStatus::queue_full) {
+        ++counters_.response_retries;
+      } else {
+        response_held_ = false;  // the next request on the next pass
+      }
+    } else if (board_.can.receive(rx)) {
+      if (is_param_request(rx, node_)) {
+        ++counters_.param_requests;
+        held_ = param_response(params_, rx, node_, now_ms_);
+        response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
+      } else {
+        ++counters_.other_frames;  // the drive takes no other frames yet
+      }
+    }
+  }
+
   void safe_state() { board_.dac.write_zero(); }
 
   app::ServoLoop& loop() { return loop_; }
   const app::ServoLoop& loop() const { return loop_; }
+  app::ParamService& params() { return params_; }
+  const app::ParamService& params() const { return params_; }
   std::uint32_t samples() const { return samples_.load(std::memory_order_acquire); }
+  const ServiceCounters& service_counters() const { return counters_; }
+  std::uint64_t now_ms() const { return now_ms_; }
   B& board() { return board_; }
 
  private:
+  // The background's clock, from the sample count (10 per ms): the write lock's time base.
+  void update_clock() {
+    const std::uint32_t s = samples();
+    clock_rest_ += s - clock_samples_;  // modulo 2^32: a pass at least every 4.9 days
+    clock_samples_ = s;
+    constexpr std::uint32_t kSamplesPerMs = static_cast<std::uint32_t>(control::kSampleRate_Hz / 1000);
+    if (clock_rest_ >= kSamplesPerMs) {
+      now_ms_ += clock_rest_ / kSamplesPerMs;
+      clock_rest_ %= kSamplesPerMs;
+    }
+  }
+
+  // HEARTBEAT every 100 ms (the first pass sends one), FAULT when the fault flags change. These
+  // are status frames: a full TX queue drops them (the driver counts tx_dropped).
+  void report_status() {
+    const std::uint32_t samples_now = samples();
+    const app::SampleRecord& last = loop_.last();
+    const std::uint8_t faults = last.faults;  // single-byte reads: not torn by the sample interrupt
+    const auto mode = static_cast<std::uint8_t>(last.mode);
+    if (faults != reported_faults_) {
+      reported_faults_ = faults;
+      ++counters_.faults_reported;
+      protocol::FaultFrame f;
+      const bool over_range = (faults & app::kFaultAdcOverRange) != 0u;
+      f.code = over_range ? protocol::kFaultAdcOverRangeCode : protocol::kFaultCleared;
+      f.flags = static_cast<std::uint8_t>(mode | (over_range ? std::uint8_t{protocol::kStatusAdcOverRange} : std::uint8_t{0}));
+      f.last_index = samples_now;
+      send_status(protocol::kFaultBase, protocol::kFaultLength, [&](std::uint8_t* p) { protocol::encode(f, p); });
+    }
+    if (!heartbeat_sent_ || static_cast<std::int32_t>(samples_now - next_heartbeat_) >= 0) {
+      heartbeat_sent_ = true;
+      next_heartbeat_ = samples_now + kHeartbeatSamples;
+      ++counters_.heartbeats;
+      protocol::HeartbeatFrame h;
+      h.state = protocol::DriveState::running;
+      h.mode = mode;
+      h.faults = faults;
+      h.generation = loop_.generation();
+      send_status(protocol::kHeartbeatBase, protocol::kHeartbeatLength, [&](std::uint8_t* p) { protocol::encode(h, p); });
+    }
+  }
+
+  template <class Encode>
+  void send_status(std::uint32_t base, std::uint8_t length, Encode encode) {
+    CanFrame f;
+    f.id = protocol::frame_id(base, node_);
+    f.length = length;
+    encode(f.data.data());
+    (void)board_.can.send(f);
+  }
+
   B& board_;
+  std::uint8_t node_;
   app::ServoLoop loop_;
   std::atomic<std::uint32_t> samples_{0};  // written by the sample interrupt, read by the background
+  // --- background context only ---
+  app::ParamService params_{loop_, nullptr};  // no write lock on the MCU images yet (docs/hal.md)
+  ServiceCounters counters_{};
+  CanFrame held_{};
+  bool response_held_ = false;
+  bool heartbeat_sent_ = false;
+  std::uint32_t next_heartbeat_ = 0;
+  std::uint8_t reported_faults_ = 0;
+  std::uint32_t clock_samples_ = 0;
+  std::uint32_t clock_rest_ = 0;
+  std::uint64_t now_ms_ = 0;
 };
 
 }  // namespace hddservo::hal

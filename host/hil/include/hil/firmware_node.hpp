@@ -21,6 +21,7 @@
 #include "app/param_service.hpp"
 #include "app/servo_loop.hpp"
 #include "hal/interfaces.hpp"
+#include "hal/param_can.hpp"
 #include "hal/servo_app.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
@@ -119,7 +120,7 @@ class FirmwareNode {
 
   NodeEvent on_frame(const hal::CanFrame& f, std::int64_t now_ns) {
     heartbeat_if_due(now_ns);
-    if (!f.extended && f.id == protocol::frame_id(protocol::kParamRequestBase, options_.node)) {
+    if (hal::is_param_request(f, options_.node)) {
       if (!f.fd && security::is_security_request(f.data.data(), f.length))
         answer_security(security::handle_security_request(lock_, f.data.data(), f.length, now_ms(now_ns)));
       else
@@ -207,15 +208,15 @@ class FirmwareNode {
   std::uint64_t heartbeats_sent() const { return heartbeats_sent_; }
 
  // The background work of the Linux firmware: a parameter request, answered at once. (On the MCU
-  // this is ServoApp's service(); here the same ParamService runs between SAMPLE frames.)
+  // this is ServoApp::service(); here ServoApp's ParamService answers between SAMPLE frames.)
   // Without a write lock attached (set_write_lock) writes are open: a bench set-up. The node
   // routes the unlock frames (challenge request / response / lock / status) to it.
   void set_write_lock(security::UnlockSession* lock) {
     lock_ = lock;
-    params_.set_lock(lock);
+    app_.params().set_lock(lock);
   }
-  const app::ParamService& param_service() const { return params_; }
-  app::ParamService& param_service() { return params_; }
+  const app::ParamService& param_service() const { return app_.params(); }
+  app::ParamService& param_service() { return app_.params(); }
 
  private:
   static std::uint64_t now_ms(std::int64_t now_ns) { return static_cast<std::uint64_t>(now_ns / 1000000); }
@@ -231,23 +232,7 @@ class FirmwareNode {
 
   void answer_param_request(const hal::CanFrame& f, std::int64_t now_ns) {
     ++counters_.param_requests;
-    protocol::ParamRequest q;
-    protocol::ParamResponse r;
-    const auto err = f.fd ? protocol::DecodeError::wrong_length : protocol::decode(f.data.data(), f.length, q);
-    if (err == protocol::DecodeError::none) {
-      r = params_.handle(q, now_ms(now_ns));
-    } else {
-      // Echo a known command (too short, bad padding); anything else, a response code sent back
-      // included, is answered as unknown.
-      const std::uint8_t command = f.length > 0 ? f.data[0] : 0;
-      r = protocol::ParamResponse{protocol::known_command(command) ? static_cast<std::uint8_t>(command | protocol::kResponseFlag)
-                                                                   : protocol::kUnknownCommandResponse,
-                                  f.length > 1 ? f.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
-    }
-    hal::CanFrame out{};
-    out.id = protocol::frame_id(protocol::kParamResponseBase, options_.node);
-    out.length = protocol::kParamFrameLength;
-    protocol::encode(r, out.data.data());
+    const hal::CanFrame out = hal::param_response(app_.params(), f, options_.node, now_ms(now_ns));
     (void)board_.can.send(out);
   }
 
@@ -263,7 +248,6 @@ class FirmwareNode {
   FirmwareNodeOptions options_;
   HilBoard<Can> board_;
   hal::ServoApp<HilBoard<Can>> app_;
-  app::ParamService params_{app_.loop(), nullptr};
   security::UnlockSession* lock_ = nullptr;
   FirmwareCounters counters_{};
   bool started_ = false;

@@ -1,0 +1,46 @@
+// The CAN edge of the parameter service (protocol/param_frames.hpp): one request frame in, one
+// response frame out. Used by every drive build - ServoApp::service() on the MCUs and FirmwareNode
+// (servo-fw) on Linux - so both answer byte for byte alike. Background context only.
+#pragma once
+
+#include <cstdint>
+
+#include "app/param_service.hpp"
+#include "hal/can_frame.hpp"
+#include "protocol/frames.hpp"
+#include "protocol/param_frames.hpp"
+
+namespace hddservo::hal {
+
+// A parameter request addressed to this node (0x600 + node, standard id).
+constexpr bool is_param_request(const CanFrame& f, std::uint8_t node) {
+  return !f.extended && f.id == protocol::frame_id(protocol::kParamRequestBase, node);
+}
+
+// The response to a request frame. Every request is answered: a frame that does not decode (FD,
+// wrong length, bad padding, unknown command) gets status `malformed`, with the command echoed if
+// it is a known one and the sequence number.
+inline CanFrame param_response(app::ParamService& service, const CanFrame& request, std::uint8_t node,
+                               std::uint64_t now_ms) {
+  protocol::ParamRequest q;
+  protocol::ParamResponse r;
+  const auto err =
+      request.fd ? protocol::DecodeError::wrong_length : protocol::decode(request.data.data(), request.length, q);
+  if (err == protocol::DecodeError::none) {
+    r = service.handle(q, now_ms);
+  } else {
+    // Echo a known command (too short, bad padding); anything else, a response code sent back
+    // included, is answered as unknown.
+    const std::uint8_t command = request.length > 0 ? request.data[0] : 0;
+    r = protocol::ParamResponse{protocol::known_command(command) ? static_cast<std::uint8_t>(command | protocol::kResponseFlag)
+                                                                 : protocol::kUnknownCommandResponse,
+                                request.length > 1 ? request.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
+  }
+  CanFrame out{};
+  out.id = protocol::frame_id(protocol::kParamResponseBase, node);
+  out.length = protocol::kParamFrameLength;
+  protocol::encode(r, out.data.data());
+  return out;
+}
+
+}  // namespace hddservo::hal

@@ -1,0 +1,241 @@
+// ServoApp::service() over the real FDCAN driver and register fakes (FDCAN registers and message
+// RAM in host memory): the MCU images' background path. A parameter request frame placed in RX
+// FIFO 0 is answered in the TX buffer (the same ParamService and frame codec servo-fw uses), a
+// COMMIT lands at the next sample interrupt, a full RX FIFO is counted and nothing in it is
+// overwritten, a response that meets a full TX FIFO is held, never dropped.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+
+#include "hal/servo_app.hpp"
+#include "params/param_table.hpp"
+#include "protocol/param_frames.hpp"
+#include "stm32_common/fdcan.hpp"
+#include "stm32g4/chip.hpp"
+
+namespace s = hddservo::stm32;
+namespace f = hddservo::stm32::fdcan;
+namespace protocol = hddservo::protocol;
+using hddservo::hal::AdcSample;
+using hddservo::hal::CanFrame;
+using hddservo::params::ParamId;
+using hddservo::params::ParamStatus;
+
+namespace {
+
+struct FixedAdc {
+  AdcSample next{};
+  AdcSample read() { return next; }
+};
+struct RecordingDac {
+  std::int16_t code = 0;
+  void write(std::int16_t c) { code = c; }
+  void write_zero() { code = 0; }
+  std::int16_t last() const { return code; }
+};
+struct IdleTimer {
+  static constexpr std::uint32_t kPeriod_ns = 100000;
+  void start() {}
+  void stop() {}
+};
+
+// The board of the images with the FDCAN driver over fakes, the converters and timer stubbed.
+struct FdcanBoard {
+  using Adc = FixedAdc;
+  using Dac = RecordingDac;
+  using Can = s::Fdcan;
+  using Timer = IdleTimer;
+  FdcanBoard(s::FdcanRegs* regs, std::uint32_t* ram, s::FdcanConfigRegs* config)
+      : can({regs, ram, config, hddservo::stm32g4::G474::kCanTiming, true}) {}
+  Adc adc;
+  Dac dac;
+  Can can;
+  Timer timer;
+};
+static_assert(hddservo::hal::Board<FdcanBoard>);
+
+constexpr std::uint8_t kNode = 1;
+
+struct ServiceFixture : ::testing::Test {
+  s::FdcanRegs regs{};
+  std::array<std::uint32_t, f::kRamWords> ram{};
+  s::FdcanConfigRegs config{};
+  FdcanBoard board{&regs, ram.data(), &config};
+  hddservo::hal::ServoApp<FdcanBoard> app{board, kNode};
+
+  void SetUp() override {
+    ASSERT_TRUE(board.can.init());
+    app.service();  // the first pass sends the first HEARTBEAT (TX element 0)
+    ASSERT_EQ(app.service_counters().heartbeats, 1u);
+    ASSERT_EQ(tx_frame(0).id, protocol::frame_id(protocol::kHeartbeatBase, kNode));
+    set_tx_put(1);  // the hardware's put index after one queued frame
+  }
+
+  // The hardware side of RX FIFO 0: an element with a classic frame, and the fill level / get index.
+  void put_rx(std::uint32_t element, const protocol::ParamRequest& q, std::uint32_t id = 0x601) {
+    std::array<std::uint8_t, 8> data{};
+    const std::uint8_t length = protocol::encode(q, data.data());
+    std::uint32_t* e = &ram[f::kRxFifo0Word + element * f::kElementWords];
+    e[0] = id << f::kStdIdPos;
+    e[1] = static_cast<std::uint32_t>(length) << f::kDlcPos;
+    for (std::uint32_t w = 0; w < 2; ++w) {
+      std::uint32_t word = 0;
+      for (std::uint32_t b = 0; b < 4; ++b) word |= static_cast<std::uint32_t>(data[4 * w + b]) << (8 * b);
+      e[2 + w] = word;
+    }
+  }
+  void set_rx_fifo(std::uint32_t fill, std::uint32_t get) {
+    regs.RXF0S = fill | (get << f::kRxf0sGetPos) | (fill == f::kRxElements ? f::kRxf0sFull : 0u);
+  }
+  void set_tx_put(std::uint32_t put, bool full = false) {
+    regs.TXFQS = (put << f::kTxfqsPutPos) | (full ? f::kTxfqsFull : 0u);
+  }
+  CanFrame tx_frame(std::uint32_t element) const {
+    const std::uint32_t* e = &ram[f::kTxBufferWord + element * f::kElementWords];
+    CanFrame fr = f::rx_header(e[0], e[1]);  // T0/T1 have the R0/R1 layout for these fields
+    for (std::uint8_t i = 0; i < fr.length; ++i) fr.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
+    return fr;
+  }
+  protocol::ParamResponse tx_response(std::uint32_t element) const {
+    const CanFrame fr = tx_frame(element);
+    EXPECT_EQ(fr.id, protocol::frame_id(protocol::kParamResponseBase, kNode));
+    EXPECT_EQ(fr.length, protocol::kParamFrameLength);
+    protocol::ParamResponse r;
+    EXPECT_EQ(protocol::decode(fr.data.data(), fr.length, r), protocol::DecodeError::none);
+    return r;
+  }
+};
+
+protocol::ParamRequest request(protocol::ParamCommand c, std::uint8_t seq, std::uint8_t arg0 = 0, std::int32_t value = 0) {
+  protocol::ParamRequest q;
+  q.command = c;
+  q.seq = seq;
+  q.arg0 = arg0;
+  q.value = value;
+  return q;
+}
+
+}  // namespace
+
+TEST_F(ServiceFixture, RequestInRxFifoIsAnsweredInTheTxBuffer) {
+  put_rx(0, request(protocol::ParamCommand::get_info, 0x2A));
+  set_rx_fifo(1, 0);
+  regs.RXF0A = 0xFFu;
+  app.service();
+  EXPECT_EQ(regs.RXF0A, 0u) << "element 0 acknowledged";
+  EXPECT_EQ(regs.TXBAR, 1u << 1) << "the response was queued in TX element 1";
+  const protocol::ParamResponse r = tx_response(1);
+  EXPECT_EQ(r.command, 0x81);
+  EXPECT_EQ(r.seq, 0x2A);
+  EXPECT_EQ(r.status, ParamStatus::ok);
+  EXPECT_EQ(r.arg, hddservo::params::kParamCount);
+  EXPECT_EQ(r.data, app.loop().generation());
+  EXPECT_EQ(app.service_counters().param_requests, 1u);
+  EXPECT_EQ(board.can.counters().rx_frames, 1u);
+  EXPECT_EQ(board.can.counters().tx_frames, 2u);  // HEARTBEAT + response
+}
+
+TEST_F(ServiceFixture, FramesForOtherIdsAreTakenAndNotAnswered) {
+  put_rx(0, request(protocol::ParamCommand::get_info, 1), 0x602);  // another node's request
+  set_rx_fifo(1, 0);
+  regs.TXBAR = 0;
+  app.service();
+  EXPECT_EQ(regs.TXBAR, 0u);
+  EXPECT_EQ(app.service_counters().other_frames, 1u);
+  EXPECT_EQ(app.service_counters().param_requests, 0u);
+}
+
+TEST_F(ServiceFixture, WriteAndCommitOverCanLandAtTheNextSampleInterrupt) {
+  const std::int32_t lambda = 600 << 16;  // 600 1/s in Q16
+  ASSERT_NE(app.loop().params().get<ParamId::nn_lambda>(), lambda);
+  put_rx(0, request(protocol::ParamCommand::write, 7, static_cast<std::uint8_t>(ParamId::nn_lambda), lambda));
+  set_rx_fifo(1, 0);
+  app.service();
+  EXPECT_EQ(tx_response(1).status, ParamStatus::ok);
+  EXPECT_EQ(app.loop().params().get<ParamId::nn_lambda>(), 595 << 16) << "a write only stages";
+
+  set_tx_put(2);
+  put_rx(1, request(protocol::ParamCommand::commit, 8));
+  set_rx_fifo(1, 1);
+  const std::uint32_t generation = app.loop().generation();
+  app.service();
+  const protocol::ParamResponse c = tx_response(2);
+  EXPECT_EQ(c.seq, 8);
+  EXPECT_EQ(c.status, ParamStatus::ok);
+  EXPECT_TRUE(app.loop().commit_pending()) << "derived by the background, not yet active";
+  EXPECT_EQ(app.loop().generation(), generation);
+  app.on_sample_interrupt();
+  EXPECT_EQ(app.loop().generation(), generation + 1) << "swapped in at the sample boundary";
+  EXPECT_EQ(app.loop().last().generation, generation + 1) << "that very sample ran with it";
+  EXPECT_EQ(app.loop().params().get<ParamId::nn_lambda>(), lambda);
+}
+
+TEST_F(ServiceFixture, FullRxFifoIsCountedAndNothingInItIsOverwritten) {
+  for (std::uint8_t i = 0; i < 3; ++i) put_rx(i, request(protocol::ParamCommand::get_info, static_cast<std::uint8_t>(10 + i)));
+  set_rx_fifo(3, 0);
+  const auto fifo_before = ram;
+  // A fourth frame arrives: blocking mode discards it and raises RF0L; line 0 counts it.
+  regs.IR = f::kIrRf0l;
+  board.can.on_interrupt();
+  EXPECT_EQ(board.can.counters().rx_overruns, 1u);
+  EXPECT_EQ(regs.IR, f::kIrRf0l) << "write 1 to clear";
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    set_tx_put(1 + k);
+    app.service();
+    EXPECT_EQ(regs.RXF0A, k);
+    EXPECT_EQ(tx_response(1 + k).seq, 10 + k) << "the three frames that were in the FIFO, in order";
+    set_rx_fifo(2 - k, k + 1);  // the hardware: one element fewer, get index moves on
+  }
+  for (std::uint32_t w = f::kRxFifo0Word; w < f::kRxFifo1Word; ++w) EXPECT_EQ(ram[w], fifo_before[w]);
+  EXPECT_EQ(board.can.counters().rx_frames, 3u);
+  EXPECT_EQ(board.can.counters().rx_overruns, 1u);
+  EXPECT_EQ(app.service_counters().param_requests, 3u);
+}
+
+TEST_F(ServiceFixture, ResponseMeetingAFullTxFifoIsHeldNotDropped) {
+  put_rx(0, request(protocol::ParamCommand::get_info, 21));
+  set_rx_fifo(1, 0);
+  set_tx_put(1, true);
+  regs.TXBAR = 0;
+  app.service();
+  EXPECT_EQ(regs.RXF0A, 0u) << "taken";
+  EXPECT_EQ(regs.TXBAR, 0u) << "nothing queued: the TX FIFO is full";
+  // The next request waits in the RX FIFO while the response is held.
+  put_rx(1, request(protocol::ParamCommand::get_info, 22));
+  set_rx_fifo(1, 1);
+  regs.RXF0A = 0xFFu;
+  app.service();
+  EXPECT_EQ(regs.RXF0A, 0xFFu) << "no new request taken while a response is held";
+  EXPECT_EQ(app.service_counters().response_retries, 1u);
+  set_tx_put(2);  // room again
+  app.service();
+  EXPECT_EQ(regs.TXBAR, 1u << 2);
+  EXPECT_EQ(tx_response(2).seq, 21);
+  EXPECT_EQ(regs.RXF0A, 0xFFu) << "one response per pass";
+  set_tx_put(0);
+  app.service();
+  EXPECT_EQ(regs.RXF0A, 1u);
+  EXPECT_EQ(tx_response(0).seq, 22);
+  EXPECT_EQ(app.service_counters().param_requests, 2u);
+}
+
+TEST_F(ServiceFixture, HeartbeatEveryThousandSamplesAndFaultOnChange) {
+  set_tx_put(1);
+  for (int i = 0; i < 999; ++i) app.on_sample_interrupt();
+  regs.TXBAR = 0;
+  app.service();
+  EXPECT_EQ(regs.TXBAR, 0u) << "999 samples: not due yet";
+  app.on_sample_interrupt();
+  app.service();
+  EXPECT_EQ(regs.TXBAR, 1u << 1);
+  EXPECT_EQ(tx_frame(1).id, protocol::frame_id(protocol::kHeartbeatBase, kNode));
+  EXPECT_EQ(app.service_counters().heartbeats, 2u);
+  EXPECT_EQ(app.now_ms(), 100u) << "the background clock: 10 samples per ms";
+  set_tx_put(2);
+  board.adc.next = {32767, true};
+  app.on_sample_interrupt();
+  app.service();
+  EXPECT_EQ(tx_frame(2).id, protocol::frame_id(protocol::kFaultBase, kNode));
+  EXPECT_EQ(app.service_counters().faults_reported, 1u);
+}

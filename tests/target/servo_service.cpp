@@ -1,0 +1,178 @@
+// The interrupt split of the firmware images on the emulated core: ServoApp::on_sample_interrupt()
+// runs in SysTick_Handler (QEMU has no TIM6; SysTick preempts thread mode like the sample interrupt
+// does), ServoApp::service() in the main loop, CAN through the real FDCAN driver (stm32_common/
+// fdcan.hpp) over a register block and message RAM in RAM (QEMU has no FDCAN either): this
+// program plays the controller's hardware side between passes - it places a request frame in RX
+// FIFO 0, waits for the driver's acknowledge and the TX request, decodes the response and moves
+// the FIFO indices on. Checks GET_INFO, WRITE + COMMIT (derived in the background, swapped in by
+// a sample interrupt), READ of the new active value, a refused write, a malformed frame, and that
+// samples and heartbeats kept running throughout (1200+ samples). Exit status 0 if all that holds.
+#include <cstdint>
+
+#include "cortex_m/console.hpp"
+#include "hal/servo_app.hpp"
+#include "params/param_table.hpp"
+#include "protocol/param_frames.hpp"
+#include "stm32_common/fdcan.hpp"
+
+namespace {
+namespace s = hddservo::stm32;
+namespace f = hddservo::stm32::fdcan;
+namespace protocol = hddservo::protocol;
+using hddservo::params::ParamId;
+using hddservo::params::ParamStatus;
+
+struct PlantAdc {  // a still head: mid-scale counts
+  hddservo::hal::AdcSample read() { return {}; }
+};
+struct RecordingDac {
+  std::int16_t code = 0;
+  void write(std::int16_t c) { code = c; }
+  void write_zero() { code = 0; }
+  std::int16_t last() const { return code; }
+};
+struct IdleTimer {
+  static constexpr std::uint32_t kPeriod_ns = 100000;
+  void start() {}
+  void stop() {}
+};
+
+s::FdcanRegs regs;
+volatile std::uint32_t message_ram[f::kRamWords];
+s::FdcanConfigRegs can_config;
+
+struct RamBoard {
+  using Adc = PlantAdc;
+  using Dac = RecordingDac;
+  using Can = s::Fdcan;
+  using Timer = IdleTimer;
+  Adc adc;
+  Dac dac;
+  Can can{{&regs, message_ram, &can_config, s::FdcanTiming{}, true}};
+  Timer timer;
+};
+
+RamBoard board;
+hddservo::hal::ServoApp<RamBoard> app{board, 1};
+std::uint32_t rx_get = 0, tx_put = 0;
+int failures = 0;
+
+void check(bool ok, const char* what) {
+  if (!ok) {
+    cortex_m::console().str("FAIL ").str(what).nl();
+    ++failures;
+  }
+}
+
+// One request through RX FIFO 0 and back out of the TX FIFO; false if no answer came.
+bool exchange(const protocol::ParamRequest& q, protocol::ParamResponse& r, std::uint8_t raw_command = 0) {
+  std::uint8_t data[8] = {};
+  const std::uint8_t length = protocol::encode(q, data);
+  if (raw_command != 0) data[0] = raw_command;
+  volatile std::uint32_t* e = message_ram + f::kRxFifo0Word + rx_get * f::kElementWords;
+  e[0] = protocol::frame_id(protocol::kParamRequestBase, 1) << f::kStdIdPos;
+  e[1] = static_cast<std::uint32_t>(length) << f::kDlcPos;
+  for (std::uint32_t w = 0; w < 2; ++w) {
+    std::uint32_t word = 0;
+    for (std::uint32_t b = 0; b < 4; ++b) word |= static_cast<std::uint32_t>(data[4 * w + b]) << (8 * b);
+    e[2 + w] = word;
+  }
+  regs.TXFQS = tx_put << f::kTxfqsPutPos;
+  regs.TXBAR = 0;
+  regs.RXF0A = 0xFFu;
+  regs.RXF0S = 1u | (rx_get << f::kRxf0sGetPos);
+  for (int pass = 0; pass < 100 && regs.TXBAR == 0u; ++pass) {
+    app.service();
+    if (regs.RXF0A == rx_get) regs.RXF0S = 0;  // acknowledged: the FIFO is empty again
+    if (regs.TXBAR != 0u && regs.TXBAR != (1u << tx_put)) {  // a status frame: it went out
+      tx_put = (tx_put + 1) % f::kTxElements;
+      regs.TXFQS = tx_put << f::kTxfqsPutPos;
+      regs.TXBAR = 0;
+    }
+    if (regs.TXBAR != 0u) {
+      const volatile std::uint32_t* t = message_ram + f::kTxBufferWord + tx_put * f::kElementWords;
+      const hddservo::hal::CanFrame h = f::rx_header(t[0], t[1]);
+      if (h.id != protocol::frame_id(protocol::kParamResponseBase, 1)) {  // HEARTBEAT / FAULT
+        tx_put = (tx_put + 1) % f::kTxElements;
+        regs.TXFQS = tx_put << f::kTxfqsPutPos;
+        regs.TXBAR = 0;
+        continue;
+      }
+      std::uint8_t out[8];
+      for (std::uint32_t i = 0; i < 8; ++i) out[i] = static_cast<std::uint8_t>(t[2 + i / 4] >> (8 * (i % 4)));
+      tx_put = (tx_put + 1) % f::kTxElements;
+      rx_get = (rx_get + 1) % f::kRxElements;
+      return protocol::decode(out, h.length, r) == protocol::DecodeError::none;
+    }
+  }
+  return false;
+}
+
+// The background loop for n more samples (heartbeats go out; the sample interrupt preempts it).
+void run_samples(std::uint32_t n) {
+  const std::uint32_t until = app.samples() + n;
+  while (static_cast<std::int32_t>(app.samples() - until) < 0) app.service();
+}
+
+protocol::ParamRequest request(protocol::ParamCommand c, std::uint8_t seq, std::uint8_t arg0 = 0, std::uint8_t arg1 = 0,
+                               std::int32_t value = 0) {
+  protocol::ParamRequest q;
+  q.command = c;
+  q.seq = seq;
+  q.arg0 = arg0;
+  q.arg1 = arg1;
+  q.value = value;
+  return q;
+}
+
+volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
+volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014u);
+volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018u);
+}  // namespace
+
+extern "C" void SysTick_Handler() { app.on_sample_interrupt(); }
+
+int main() {
+  auto& out = cortex_m::console();
+  check(board.can.init(), "FDCAN init");
+  // The "sample interrupt": every 200000 CPU clocks, run under -icount shift=10 (25.6 clocks per
+  // instruction on mps2-an386, 16.4 on the microbit): 7800 / 12200 instructions per period.
+  *kSystRvr = 200000u - 1u;
+  *kSystCvr = 0u;
+  *kSystCsr = 7u;           // enable, interrupt, CPU clock
+
+  constexpr auto lambda = static_cast<std::uint8_t>(ParamId::nn_lambda);
+  protocol::ParamResponse r;
+  check(exchange(request(protocol::ParamCommand::get_info, 1), r) && r.seq == 1 && r.status == ParamStatus::ok &&
+            r.arg == hddservo::params::kParamCount,
+        "GET_INFO");
+  const std::uint32_t generation = r.data;
+  run_samples(300);
+  check(exchange(request(protocol::ParamCommand::write, 2, lambda, 0, 600 << 16), r) && r.status == ParamStatus::ok,
+        "WRITE nn_lambda 600");
+  run_samples(300);
+  check(exchange(request(protocol::ParamCommand::commit, 3), r) && r.status == ParamStatus::ok, "COMMIT");
+  for (std::uint32_t i = 0; i < 50000000u && app.loop().generation() == generation; ++i) {
+    __asm volatile("" ::: "memory");
+  }
+  check(app.loop().generation() == generation + 1, "the commit swapped in by a sample interrupt");
+  run_samples(2);
+  check(app.loop().last().generation == generation + 1, "samples run with the committed set");
+  check(exchange(request(protocol::ParamCommand::read, 4, lambda, 0), r) && r.status == ParamStatus::ok &&
+            r.data == static_cast<std::uint32_t>(600 << 16),
+        "READ active nn_lambda");
+  run_samples(600);
+  check(exchange(request(protocol::ParamCommand::write, 5, lambda, 0, 30000 << 16), r) && r.status != ParamStatus::ok,
+        "WRITE out of range refused");
+  check(exchange(request(protocol::ParamCommand::get_info, 6), r, 0x55) && r.status == ParamStatus::malformed &&
+            r.command == protocol::kUnknownCommandResponse,
+        "unknown command answered as malformed");
+  *kSystCsr = 0u;
+  const hddservo::hal::ServiceCounters& c = app.service_counters();
+  out.str("servo_service requests=").udec(c.param_requests).str(" heartbeats=").udec(c.heartbeats)
+      .str(" samples=").udec(app.samples()).str(" generation=").udec(app.loop().generation())
+      .str(" rx_frames=").udec(board.can.counters().rx_frames).str(" failures=").dec(failures).nl();
+  check(c.param_requests == 6 && board.can.counters().rx_frames == 6, "six requests taken, six answered");
+  check(app.samples() >= 1200 && c.heartbeats >= 2, "the background kept running under the sample interrupt");
+  return failures == 0 ? 0 : 1;
+}
