@@ -1,7 +1,7 @@
-# hal/stm32g0: the G0B1 backend (chip description, clock tree, firmware main) and the
-# firmware image hddservo_fw_stm32g0b1.elf (+ .elf.map, .bin), checked by scripts/check-image against
-# toolchain/budgets/hddservo_fw_stm32g0b1.txt (ctest target.hddservo_fw_stm32g0b1.check). Only in the
-# cross build whose real part is the stm32g0b1 (HDDSERVO_CHIP, set by the toolchain file).
+# hal/stm32g0: the G0B1 backend (chip description, clock tree, firmware main) and the firmware
+# image hddservo_fw_stm32g0b1.elf, made by hddservo_stm32_firmware()
+# (hal/stm32_common/CMakeLists.txt). Only in the cross build whose real part is the stm32g0b1
+# (HDDSERVO_CHIP, set by the toolchain file).
 if(NOT HDDSERVO_CHIP STREQUAL "stm32g0b1")
   return()
 endif()
@@ -13,13 +13,4 @@ endif()
 if(NOT TARGET hddservo_stm32_common)
   add_subdirectory(${PROJECT_SOURCE_DIR}/hal/stm32_common ${CMAKE_BINARY_DIR}/hal/stm32_common)
 endif()
-
-add_library(hddservo_stm32g0 INTERFACE)
-target_include_directories(hddservo_stm32g0 INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hddservo_stm32g0 INTERFACE hddservo_stm32_common hddservo_hal hddservo_core)
-
-hddservo_cortex_m_image(hddservo_fw_stm32g0b1 BOARD stm32g0b1 SOURCES main.cpp chip.cpp LIBS hddservo_stm32g0)
-target_compile_options(hddservo_fw_stm32g0b1 PRIVATE -Wconversion -Wsign-conversion -Wdouble-promotion)
-add_test(NAME target.hddservo_fw_stm32g0b1.check
-  COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-image $<TARGET_FILE:hddservo_fw_stm32g0b1>
-          ${PROJECT_SOURCE_DIR}/toolchain/budgets/hddservo_fw_stm32g0b1.txt)
+hddservo_stm32_firmware(BACKEND hddservo_stm32g0 CHIP stm32g0b1)
