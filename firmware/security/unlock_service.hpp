@@ -62,15 +62,37 @@ inline SecurityAck open_ack(SecurityCommand c) {
   return SecurityAck{c, params::ParamStatus::ok, UnlockResult::ok, 0, kNoWriteLock, 0};
 }
 
+// A request on 0x600 + node whose byte 0 is a security command, decoded; false (and the ACK to
+// send in `malformed`) if it does not decode.
+inline bool decode_security_request(const std::uint8_t* in, std::uint8_t length, SecurityRequest& q, SecurityOut& malformed) {
+  if (decode(in, length, q) == protocol::DecodeError::none) return true;
+  const auto echo = length >= 1 && valid_security_command(in[0]) ? static_cast<SecurityCommand>(in[0])
+                                                                 : SecurityCommand::status;
+  malformed = ack_frame(SecurityAck{echo, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
+  return false;
+}
+
+// The answers of a drive with no write lock fitted (no session linked in at all: an MCU image
+// without a nonce store); the same bytes as the functions below with a null session.
+inline SecurityOut handle_security_request_open(const std::uint8_t* in, std::uint8_t length) {
+  SecurityRequest q;
+  SecurityOut o;
+  if (!decode_security_request(in, length, q, o)) return o;
+  return ack_frame(open_ack(q.command));
+}
+inline SecurityOut handle_unlock_response_open(const std::uint8_t* in, std::uint8_t length) {
+  Tag tag{};
+  if (decode_response(in, length, tag) != protocol::DecodeError::none)
+    return ack_frame(SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
+  return ack_frame(open_ack(SecurityCommand::unlock_result));
+}
+
 // A request on 0x600 + node whose byte 0 is a security command.
 inline SecurityOut handle_security_request(UnlockSession* s, const std::uint8_t* in, std::uint8_t length,
                                            std::uint64_t now_ms) {
   SecurityRequest q;
-  if (decode(in, length, q) != protocol::DecodeError::none) {
-    const auto echo = length >= 1 && valid_security_command(in[0]) ? static_cast<SecurityCommand>(in[0])
-                                                                   : SecurityCommand::status;
-    return ack_frame(SecurityAck{echo, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
-  }
+  SecurityOut malformed;
+  if (!decode_security_request(in, length, q, malformed)) return malformed;
   if (s == nullptr) return ack_frame(open_ack(q.command));
   switch (q.command) {
     case SecurityCommand::challenge_request: {
@@ -95,10 +117,10 @@ inline SecurityOut handle_security_request(UnlockSession* s, const std::uint8_t*
 // An UNLOCK_RESPONSE on 0x680 + node.
 inline SecurityOut handle_unlock_response(UnlockSession* s, const std::uint8_t* in, std::uint8_t length,
                                           std::uint64_t now_ms) {
+  if (s == nullptr) return handle_unlock_response_open(in, length);
   Tag tag{};
   if (decode_response(in, length, tag) != protocol::DecodeError::none)
     return ack_frame(SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
-  if (s == nullptr) return ack_frame(open_ack(SecurityCommand::unlock_result));
   const UnlockResult r = s->submit_response(now_ms, tag);
   return ack_frame(make_ack(SecurityCommand::unlock_result, r, *s, now_ms));
 }

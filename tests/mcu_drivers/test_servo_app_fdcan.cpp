@@ -2,15 +2,20 @@
 // RAM in host memory): the MCU images' background path. A parameter request frame placed in RX
 // FIFO 0 is answered in the TX buffer (the same ParamService and frame codec servo-fw uses), a
 // COMMIT lands at the next sample interrupt, a full RX FIFO is counted and nothing in it is
-// overwritten, a response that meets a full TX FIFO is held, never dropped.
+// overwritten, a response that meets a full TX FIFO is held, never dropped; security frames are
+// routed like servo-fw does (open without a lock, writes refused with one).
 #include <gtest/gtest.h>
 
 #include <array>
+#include <initializer_list>
 #include <cstdint>
 
 #include "hal/servo_app.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
+#include "security/device_key.hpp"
+#include "security/unlock.hpp"
+#include "security/unlock_frames.hpp"
 #include "stm32_common/fdcan.hpp"
 #include "stm32g4/chip.hpp"
 
@@ -46,6 +51,7 @@ struct FdcanBoard {
   using Dac = RecordingDac;
   using Can = s::Fdcan;
   using Timer = IdleTimer;
+  static constexpr bool kWriteLockFitted = true;  // as a board with a nonce store would
   FdcanBoard(s::FdcanRegs* regs, std::uint32_t* ram, s::FdcanConfigRegs* config)
       : can({regs, ram, config, hddservo::stm32g4::G474::kCanTiming, true}) {}
   Adc adc;
@@ -76,6 +82,19 @@ struct ServiceFixture : ::testing::Test {
   void put_rx(std::uint32_t element, const protocol::ParamRequest& q, std::uint32_t id = 0x601) {
     std::array<std::uint8_t, 8> data{};
     const std::uint8_t length = protocol::encode(q, data.data());
+    std::uint32_t* e = &ram[f::kRxFifo0Word + element * f::kElementWords];
+    e[0] = id << f::kStdIdPos;
+    e[1] = static_cast<std::uint32_t>(length) << f::kDlcPos;
+    for (std::uint32_t w = 0; w < 2; ++w) {
+      std::uint32_t word = 0;
+      for (std::uint32_t b = 0; b < 4; ++b) word |= static_cast<std::uint32_t>(data[4 * w + b]) << (8 * b);
+      e[2 + w] = word;
+    }
+  }
+  void put_rx_raw(std::uint32_t element, std::initializer_list<std::uint8_t> bytes, std::uint32_t id) {
+    std::array<std::uint8_t, 8> data{};
+    std::uint8_t length = 0;
+    for (std::uint8_t b : bytes) data[length++] = b;
     std::uint32_t* e = &ram[f::kRxFifo0Word + element * f::kElementWords];
     e[0] = id << f::kStdIdPos;
     e[1] = static_cast<std::uint32_t>(length) << f::kDlcPos;
@@ -238,4 +257,40 @@ TEST_F(ServiceFixture, HeartbeatEveryThousandSamplesAndFaultOnChange) {
   app.service();
   EXPECT_EQ(tx_frame(2).id, protocol::frame_id(protocol::kFaultBase, kNode));
   EXPECT_EQ(app.service_counters().faults_reported, 1u);
+}
+
+TEST_F(ServiceFixture, SecurityRequestWithoutALockIsAnsweredOpenLikeServoFw) {
+  put_rx_raw(0, {static_cast<std::uint8_t>(hddservo::security::SecurityCommand::status)}, 0x601);
+  set_rx_fifo(1, 0);
+  app.service();
+  const CanFrame fr = tx_frame(1);
+  EXPECT_EQ(fr.id, protocol::frame_id(hddservo::security::kSecurityAckBase, kNode));
+  hddservo::security::SecurityAck ack;
+  ASSERT_EQ(hddservo::security::decode(fr.data.data(), fr.length, ack), protocol::DecodeError::none);
+  EXPECT_EQ(ack.command, hddservo::security::SecurityCommand::status);
+  EXPECT_EQ(ack.status, ParamStatus::ok);
+  EXPECT_EQ(ack.unlock_left_100ms, hddservo::security::kNoWriteLock) << "no write lock fitted";
+}
+
+TEST_F(ServiceFixture, WithAWriteLockAttachedWritesAreRefusedUntilUnlocked) {
+  hddservo::security::UnlockSession session{hddservo::security::build_time_key(), 7};
+  app.set_write_lock(&session);
+  put_rx(0, request(protocol::ParamCommand::write, 9, static_cast<std::uint8_t>(ParamId::nn_lambda), 600 << 16));
+  set_rx_fifo(1, 0);
+  app.service();
+  const protocol::ParamResponse r = tx_response(1);
+  EXPECT_EQ(r.seq, 9);
+  EXPECT_EQ(r.status, ParamStatus::locked);
+  EXPECT_EQ(app.params().staged().get<ParamId::nn_lambda>(), 595 << 16) << "nothing staged";
+  // An unlock response without a challenge: refused, answered on the ACK id.
+  set_tx_put(2);
+  put_rx_raw(1, {1, 2, 3, 4, 5, 6, 7, 8}, protocol::frame_id(hddservo::security::kUnlockResponseBase, kNode));
+  set_rx_fifo(1, 1);
+  app.service();
+  hddservo::security::SecurityAck ack;
+  const CanFrame fr = tx_frame(2);
+  EXPECT_EQ(fr.id, protocol::frame_id(hddservo::security::kSecurityAckBase, kNode));
+  ASSERT_EQ(hddservo::security::decode(fr.data.data(), fr.length, ack), protocol::DecodeError::none);
+  EXPECT_EQ(ack.command, hddservo::security::SecurityCommand::unlock_result);
+  EXPECT_NE(ack.detail, hddservo::security::UnlockResult::ok);
 }

@@ -6,7 +6,8 @@
 //   on_sample_interrupt()  highest priority, 10 kHz: latch the ADC, run ServoLoop::step, write the
 //                          DAC. Nothing else: no CAN, no parameter work, no telemetry packing.
 //   service()              background (lowest priority or main loop): the slow work - CAN
-//                          receive/transmit, parameter requests (ParamService; a COMMIT derives
+//                          receive/transmit, parameter and unlock requests (ParamService, the
+//                          write lock when one is attached; a COMMIT derives
 //                          the set with ServoLoop::stage() here, the step swaps it in at the next
 //                          sample boundary), HEARTBEAT at 10 Hz, FAULT when the fault flags change.
 //                          Telemetry packing from the last SampleRecord goes here too (later).
@@ -31,7 +32,8 @@ namespace hddservo::hal {
 
 // What service() did, for tests and diagnostics (background context only).
 struct ServiceCounters {
-  std::uint32_t param_requests = 0;   // answered (the response sent, or held until TX had room)
+  std::uint32_t param_requests = 0;   // parameter and security requests answered (sent, or held
+                                      // until TX had room)
   std::uint32_t other_frames = 0;     // received, not for this node's parameter service
   std::uint32_t response_retries = 0; // passes that found the TX queue still full for a response
   std::uint32_t heartbeats = 0;
@@ -75,9 +77,9 @@ class ServoApp {
         response_held_ = false;  // the next request on the next pass
       }
     } else if (board_.can.receive(rx)) {
-      if (is_param_request(rx, node_)) {
+      if (is_param_request(rx, node_) || is_unlock_response(rx, node_)) {
         ++counters_.param_requests;
-        held_ = param_response(params_, rx, node_, now_ms_);
+        held_ = drive_request_response<kWriteLockFitted>(params_, lock_, rx, node_, now_ms_);
         response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
       } else {
         ++counters_.other_frames;  // the drive takes no other frames yet
@@ -86,6 +88,19 @@ class ServoApp {
   }
 
   void safe_state() { board_.dac.write_zero(); }
+
+  // A board that declares `static constexpr bool kWriteLockFitted = true` can have a write lock
+  // (security/unlock.hpp; it needs a nonce-epoch store): the session the unlock frames go to and
+  // the gate for parameter writes, commits and mode changes; null: writes open. Other boards
+  // (the STM32 images today) link no session code and answer every security request "open".
+  static constexpr bool kWriteLockFitted = requires { requires B::kWriteLockFitted; };
+
+  void set_write_lock(security::UnlockSession* lock)
+    requires kWriteLockFitted
+  {
+    lock_ = lock;
+    params_.set_lock(lock);
+  }
 
   app::ServoLoop& loop() { return loop_; }
   const app::ServoLoop& loop() const { return loop_; }
@@ -153,7 +168,8 @@ class ServoApp {
   app::ServoLoop loop_;
   std::atomic<std::uint32_t> samples_{0};  // written by the sample interrupt, read by the background
   // --- background context only ---
-  app::ParamService params_{loop_, nullptr};  // no write lock on the MCU images yet (docs/hal.md)
+  app::ParamService params_{loop_, nullptr};
+  security::UnlockSession* lock_ = nullptr;  // none on the MCU images yet (docs/hal.md)
   ServiceCounters counters_{};
   CanFrame held_{};
   bool response_held_ = false;
