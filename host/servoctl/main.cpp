@@ -6,6 +6,8 @@
 //   servoctl commit | rollback | discard
 //   servoctl adapt freeze|run|reset
 //   servoctl unlock --key-file drive.key [--device-id N] | lock | status
+//   servoctl stream --csv FILE [--signals e,u] [--decimation 20] [--duration 1]     (stream.cpp)
+//   servoctl capture --csv FILE [--signals e,u] [--samples 1000] [--trigger now]    (capture.cpp)
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
 // so servoctl converts user units with the drive's own table, whatever firmware it runs.
@@ -28,6 +30,7 @@
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
+#include "telemetry_cli.hpp"
 
 using namespace servoctl;
 
@@ -56,7 +59,14 @@ int main(int argc, char** argv) {
   adapt->add_option("WHAT", adapt_what)->required()->check(CLI::IsMember({"freeze", "run", "reset"}));
   SecurityCommands security_commands;
   security_commands.add(app);
+  servoctl::TelemetryCli telemetry;
+  servoctl::add_telemetry_commands(app, telemetry);
   CLI11_PARSE(app, argc, argv);
+  if (telemetry.stream->parsed() || telemetry.capture->parsed()) {
+    const auto n = static_cast<std::uint8_t>(node);
+    return telemetry.stream->parsed() ? servoctl::run_stream(telemetry, bus, n, std::chrono::milliseconds(timeout_ms))
+                                      : servoctl::run_capture(telemetry, bus, n, std::chrono::milliseconds(timeout_ms));
+  }
 
   std::unique_ptr<hal::socketcan::CanSocket> can;
   try {

@@ -45,6 +45,7 @@
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
+#include "protocol/telemetry_frames.hpp"
 #include "security/device_key.hpp"
 #include "security/unlock.hpp"
 #include "security/unlock_frames.hpp"
@@ -231,6 +232,17 @@ class Harness {
         FUZZ_CHECK((ack.unlock_left_100ms > 0) == lock_.unlocked(now_ms_), "STATUS says %u x 100 ms left, session %s",
                    ack.unlock_left_100ms, lock_.unlocked(now_ms_) ? "unlocked" : "locked");
       FUZZ_CHECK(after == before, "a security request changed the parameter sets");
+      return;
+    }
+    if (!f.fd && protocol::is_telemetry_command(cmd)) {  // telemetry / capture (0x30-0x3F): only reads
+      protocol::TelemetryResponse t;
+      FUZZ_CHECK(protocol::decode(a.data.data(), a.length, t) == protocol::DecodeError::none, "telemetry answer to [%02x] does not decode", cmd);
+      FUZZ_CHECK(t.command == (cmd | protocol::kTelemetryResponseFlag), "telemetry answer %02x to command %02x", t.command, cmd);
+      if (f.length >= 2) FUZZ_CHECK(t.seq == f.data[1], "seq %02x echoed as %02x", f.data[1], t.seq);
+      protocol::TelemetryRequest tq;
+      if (protocol::decode(f.data.data(), f.length, tq) != protocol::DecodeError::none)
+        FUZZ_CHECK(t.status == params::ParamStatus::malformed, "an undecodable telemetry request answered %u", unsigned(t.status));
+      FUZZ_CHECK(after == before, "telemetry command %02x changed the parameter sets", cmd);
       return;
     }
     protocol::ParamResponse r;

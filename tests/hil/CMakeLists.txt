@@ -57,3 +57,8 @@ add_test(NAME vm_python_example
           ${CMAKE_CURRENT_SOURCE_DIR}/guest/python_example.sh)
 set_tests_properties(vm_python_example PROPERTIES
   LABELS "vm;hil" TIMEOUT 600 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
+add_test(NAME vm_telemetry
+  COMMAND ${VCAN_VM} run --timeout 240 --copy $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant> $<TARGET_FILE:servoctl>
+          ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml ${CMAKE_CURRENT_SOURCE_DIR}/guest/telemetry.sh -- sh telemetry.sh)
+set_tests_properties(vm_telemetry PROPERTIES
+  LABELS "vm;hil" TIMEOUT 300 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)

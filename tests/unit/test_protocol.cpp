@@ -8,6 +8,7 @@
 // encodes a random frame with the codec and names the value of every signal).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@
 
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
+#include "protocol/telemetry_frames.hpp"
 #include "security/unlock_frames.hpp"
 
 #ifndef HDDSERVO_DBC_PATH
@@ -62,7 +64,7 @@ std::map<std::uint32_t, DbcMessage> load_dbc() {
   EXPECT_TRUE(in.good()) << HDDSERVO_DBC_PATH;
   std::map<std::uint32_t, DbcMessage> messages;
   const std::regex bo(R"(^BO_ (\d+) (\w+): (\d+) \w+)");
-  const std::regex sg(R"(^ SG_ (\w+)(?: (M|m\d+))? : (\d+)\|(\d+)@1([+-]) \(1,0\))");
+  const std::regex sg(R"(^ SG_ (\w+)(?: (M|m\d+))? : (\d+)\|(\d+)@1([+-]) \([0-9.E+-]+,0\))");  // factor: telemetry_frames.hpp
   std::string line;
   DbcMessage* current = nullptr;
   std::smatch m;
@@ -261,6 +263,25 @@ std::vector<Layout> layouts() {
                  EXPECT_EQ(back, tag);
                  return Values{{"tag", le64(tag.data())}};
                }});
+  // TELEMETRY and CAPTURE: one layout per signal id (the multiplexor), the value raw.
+  for (std::uint8_t i = 0; i < kSignalCount; ++i) {
+    for (const bool capture : {false, true}) {
+      if (capture && !(kCapturableMask & (1u << i))) continue;
+      t.push_back({std::string(capture ? "CAPTURE " : "TELEMETRY ") + std::string(kSignalInfo[i].name), capture ? kCaptureDataBase : kTelemetryBase, i,
+                   [i, capture](std::mt19937& rng, std::uint8_t* b) {
+                     const ValueFrame f{static_cast<std::uint16_t>(rng()), static_cast<Signal>(i), capture ? std::uint8_t{0} : u8(rng),
+                                        static_cast<std::int32_t>(rng())};
+                     encode(f, b);
+                     ValueFrame back;
+                     EXPECT_EQ(decode(b, kTelemetryFrameLength, back), DecodeError::none);
+                     EXPECT_EQ(back, f);
+                     const std::int64_t value = kSignalInfo[i].is_signed ? std::int64_t{f.value} : std::int64_t{static_cast<std::uint32_t>(f.value)};
+                     Values v{{capture ? "sample" : "seq", f.seq}, {"signal_id", i}, {std::string(kSignalInfo[i].name), value}};
+                     if (!capture) v["index_low"] = f.tag;
+                     return v;
+                   }});
+    }
+  }
   return t;
 }
 
@@ -343,6 +364,57 @@ TEST(Protocol, DecodersRefuseWrongLengthsAndUndefinedBits) {
   b[6] = 0;
   b[7] = 1;  // reserved byte of SAMPLE
   EXPECT_EQ(decode(b, 8, s), DecodeError::bad_value);
+}
+
+// TELEMETRY and CAPTURE are multiplexed on signal_id: each value has its own factor (the Q
+// format) and unit in the DBC; they must be kSignalInfo's (the layouts: the tests above).
+TEST(Protocol, TelemetryValuesHaveTheirQFormatAndUnitInTheDbc) {
+  struct MuxSignal {
+    int mux = -1, start = 0, length = 0;
+    bool is_signed = false;
+    double factor = 0;
+    std::string unit;
+  };
+  std::ifstream in(HDDSERVO_DBC_PATH);
+  const std::regex bo(R"(^BO_ (\d+) (\w+): (\d+) \w+)");
+  const std::regex plain(R"(^ SG_ (\w+) (M )?: (\d+)\|(\d+)@1([+-]) \(1,0\))");
+  const std::regex muxed(R"re(^ SG_ (\w+) m(\d+) : (\d+)\|(\d+)@1([+-]) \(([0-9.E+-]+),0\) \[[^\]]*\] "([^"]*)")re");
+  std::map<std::uint32_t, std::map<std::string, MuxSignal>> msgs;
+  std::map<std::uint32_t, std::string> multiplexor;
+  std::uint32_t current = 0;
+  std::smatch m;
+  for (std::string line; std::getline(in, line);) {
+    if (std::regex_search(line, m, bo)) {
+      current = static_cast<std::uint32_t>(std::stoul(m[1]));
+    } else if (std::regex_search(line, m, muxed)) {
+      msgs[current][m[1]] = MuxSignal{std::stoi(m[2]), std::stoi(m[3]), std::stoi(m[4]), m[5] == "-", std::stod(m[6]), m[7]};
+    } else if (std::regex_search(line, m, plain)) {
+      msgs[current][m[1]] = MuxSignal{-1, std::stoi(m[3]), std::stoi(m[4]), m[5] == "-", 1.0, ""};
+      if (m[2].matched) multiplexor[current] = m[1];
+    }
+  }
+  const std::uint32_t telemetry = frame_id(kTelemetryBase, 1), capture = frame_id(kCaptureDataBase, 1);
+  ASSERT_EQ(multiplexor[telemetry], "signal_id");
+  ASSERT_EQ(multiplexor[capture], "signal_id");
+  for (std::uint8_t i = 0; i < kSignalCount; ++i) {
+    const auto& info = kSignalInfo[i];
+    const std::string name(info.name);
+    for (std::uint32_t id : {telemetry, capture}) {
+      const bool expected = id == telemetry || (kCapturableMask & (1u << i));
+      ASSERT_EQ(msgs[id].count(name), expected ? 1u : 0u) << name << " in " << id;
+      if (!expected) continue;
+      const auto& s = msgs[id].at(name);
+      EXPECT_EQ(s.mux, i) << name;
+      EXPECT_EQ(s.start, 32);
+      EXPECT_EQ(s.length, 32);
+      EXPECT_EQ(s.is_signed, info.is_signed) << name;
+      EXPECT_EQ(s.factor, std::ldexp(1.0, -info.frac_bits)) << name;  // exact: the factor is a power of two
+      std::string unit(info.unit);  // kSignalInfo spells units for CSV headers: V_s_per_um = V s/um
+      if (unit == "V_s_per_um") unit = "V s/um";
+      if (unit == "V_s2_per_um") unit = "V s^2/um";
+      EXPECT_EQ(s.unit, unit) << name;
+    }
+  }
 }
 
 }  // namespace

@@ -20,12 +20,14 @@
 
 #include "app/param_service.hpp"
 #include "app/servo_loop.hpp"
+#include "app/telemetry_service.hpp"
 #include "hal/interfaces.hpp"
 #include "hal/param_can.hpp"
 #include "hal/servo_app.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
 #include "security/unlock_service.hpp"
+#include "protocol/telemetry_frames.hpp"
 
 namespace hddservo::hil {
 
@@ -98,6 +100,8 @@ struct FirmwareCounters {
   std::uint64_t unknown_ids = 0;    // frames for other ids (other nodes are filtered out by the socket)
   std::uint64_t param_requests = 0; // parameter protocol requests answered (malformed ones included)
   std::uint64_t security_requests = 0; // unlock protocol frames answered (challenge, response, lock, status)
+  std::uint64_t telemetry_requests = 0;     // telemetry/capture commands (0x30-0x3F) answered
+  std::uint64_t telemetry_send_retries = 0; // TELEMETRY/CAPTURE frames the bus did not take at once
   std::uint64_t safe_zero_events = 0;
 };
 
@@ -123,8 +127,11 @@ class FirmwareNode {
     if (hal::is_param_request(f, options_.node)) {
       if (!f.fd && security::is_security_request(f.data.data(), f.length))
         answer_security(security::handle_security_request(lock_, f.data.data(), f.length, now_ms(now_ns)));
+      else if (!f.fd && f.length > 0 && protocol::is_telemetry_command(f.data[0]))
+        answer_telemetry_request(f);
       else
         answer_param_request(f, now_ns);
+      service_telemetry();
       return NodeEvent::none;
     }
     if (!f.extended && f.id == protocol::frame_id(security::kUnlockResponseBase, options_.node)) {
@@ -163,13 +170,16 @@ class FirmwareNode {
     board_.dac.index = s.index;
     board_.dac.extra_status = static_cast<std::uint8_t>(status | (latched_safe_zero_ ? protocol::kStatusSafeZero : 0));
     app_.on_sample_interrupt();  // ADC latch -> ServoLoop::step -> DAC write (sends COMMAND)
+    telemetry_.on_sample();      // the interrupt's part of telemetry and capture: store the sample
     ++counters_.samples;
+    service_telemetry();         // the background's part: frames out
     return (s.flags & protocol::kSampleLast) ? NodeEvent::last_sample : NodeEvent::served;
   }
 
   // No frame arrived for a while: hold, then safe zero, then give up on the peer.
   NodeEvent on_idle(std::int64_t now_ns) {
     heartbeat_if_due(now_ns);
+    service_telemetry();
     if (!started_) {
       if (first_idle_ns_ == 0) first_idle_ns_ = now_ns;
       return now_ns - first_idle_ns_ >= options_.peer_timeout.count() ? NodeEvent::peer_lost : NodeEvent::none;
@@ -218,6 +228,28 @@ class FirmwareNode {
   const app::ParamService& param_service() const { return app_.params(); }
   app::ParamService& param_service() { return app_.params(); }
 
+  app::TelemetryService& telemetry() { return telemetry_; }
+
+  // TELEMETRY and CAPTURE frames out, at most kFramesPerService per call (an upload is spread over
+  // calls); a frame the bus refuses is offered again next time.
+  static constexpr int kFramesPerService = 16;
+  void service_telemetry() {
+    for (int n = 0; n < kFramesPerService; ++n) {
+      std::uint32_t base = 0;
+      protocol::ValueFrame v;
+      if (!telemetry_.next_frame(base, v)) return;
+      hal::CanFrame f{};
+      f.id = protocol::frame_id(base, options_.node);
+      f.length = protocol::kTelemetryFrameLength;
+      protocol::encode(v, f.data.data());
+      if (board_.can.send(f) != hal::CanSendStatus::ok) {
+        ++counters_.telemetry_send_retries;
+        return;
+      }
+      telemetry_.frame_sent(base);
+    }
+  }
+
  private:
   static std::uint64_t now_ms(std::int64_t now_ns) { return static_cast<std::uint64_t>(now_ns / 1000000); }
 
@@ -236,6 +268,16 @@ class FirmwareNode {
     (void)board_.can.send(out);
   }
 
+  void answer_telemetry_request(const hal::CanFrame& f) {
+    ++counters_.telemetry_requests;
+    const protocol::TelemetryResponse r = telemetry_.handle(f.data.data(), f.length);
+    hal::CanFrame out{};
+    out.id = protocol::frame_id(protocol::kParamResponseBase, options_.node);
+    out.length = protocol::kParamFrameLength;
+    protocol::encode(r, out.data.data());
+    (void)board_.can.send(out);
+  }
+
   void send_fault(std::uint8_t code) {
     protocol::FaultFrame fault{code, board_.dac.extra_status, static_cast<std::uint16_t>(missed_total_ > 0xFFFF ? 0xFFFF : missed_total_), last_index_};
     hal::CanFrame f{};
@@ -249,6 +291,7 @@ class FirmwareNode {
   HilBoard<Can> board_;
   hal::ServoApp<HilBoard<Can>> app_;
   security::UnlockSession* lock_ = nullptr;
+  app::TelemetryService telemetry_{app_.loop()};
   FirmwareCounters counters_{};
   bool started_ = false;
   bool safe_zero_ = false;

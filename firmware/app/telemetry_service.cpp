@@ -1,0 +1,75 @@
+#include "app/telemetry_service.hpp"
+
+namespace hddservo::app {
+using params::ParamStatus;
+using protocol::TelemetryCommand;
+
+protocol::TelemetryResponse TelemetryService::handle(const std::uint8_t* data, std::uint8_t length) {
+  protocol::TelemetryRequest q;
+  const protocol::DecodeError err = protocol::decode(data, length, q);
+  protocol::TelemetryResponse r{static_cast<std::uint8_t>((length > 0 ? data[0] : 0) | protocol::kTelemetryResponseFlag),
+                                length > 1 ? data[1] : std::uint8_t{0}, ParamStatus::ok, 0, 0};
+  if (err != protocol::DecodeError::none) {
+    r.status = ParamStatus::malformed;
+    return r;
+  }
+  switch (q.command) {
+    case TelemetryCommand::stream_start:
+      r.status = telemetry_.start(q.a, q.b);
+      if (r.status == ParamStatus::ok) r.arg = telemetry_.frames_per_group();
+      r.data = loop_.generation();
+      break;
+    case TelemetryCommand::stream_stop:
+      r.data = telemetry_.stop();
+      break;
+    case TelemetryCommand::capture_arm:
+      r.status = capture_.arm(q.a, q.b, static_cast<protocol::Trigger>(q.trigger), static_cast<protocol::Signal>(q.signal));
+      r.arg = static_cast<std::uint8_t>(protocol::popcount16(q.a));
+      r.data = Capture::capacity(q.a);
+      break;
+    case TelemetryCommand::capture_level:
+      capture_.set_level(q.level);
+      r.data = static_cast<std::uint32_t>(capture_.level());
+      break;
+    case TelemetryCommand::capture_status:
+      r.arg = static_cast<std::uint8_t>(capture_.state());
+      r.data = capture_.recorded();
+      break;
+    case TelemetryCommand::capture_index:
+      r.arg = static_cast<std::uint8_t>(capture_.state());
+      r.data = capture_.first_index();
+      break;
+    case TelemetryCommand::capture_upload:
+      r.status = capture_.begin_upload(q.a, q.b);
+      r.arg = capture_.state() == protocol::CaptureState::done ? capture_.signal_count() : std::uint8_t{0};
+      r.data = capture_.upload_frames_left();
+      break;
+    case TelemetryCommand::capture_abort:
+      capture_.abort();
+      r.arg = static_cast<std::uint8_t>(protocol::CaptureState::idle);
+      break;
+  }
+  return r;
+}
+
+bool TelemetryService::next_frame(std::uint32_t& base, protocol::ValueFrame& f) {
+  if (telemetry_.next_frame(f, loop_)) {
+    base = protocol::kTelemetryBase;
+    return true;
+  }
+  if (capture_.next_frame(f)) {
+    base = protocol::kCaptureDataBase;
+    return true;
+  }
+  return false;
+}
+
+void TelemetryService::frame_sent(std::uint32_t base) {
+  if (base == protocol::kTelemetryBase) {
+    telemetry_.frame_sent();
+  } else {
+    capture_.frame_sent();
+  }
+}
+
+}  // namespace hddservo::app

@@ -1,0 +1,73 @@
+// servoctl stream: STREAM_START, collect TELEMETRY frames for --duration, STREAM_STOP, CSV.
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "hil/telemetry_client.hpp"
+#include "hostlib/csv.hpp"
+#include "telemetry_cli.hpp"
+
+namespace servoctl {
+
+int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout) {
+  std::uint16_t mask = 0;
+  try {
+    mask = hil::signal_mask(cli.signals, false);
+    if (cli.decimation < 1 || cli.decimation > 65535)
+      throw std::invalid_argument(fmt::format("--decimation {}: must be 1..65535 (every Nth sample)", cli.decimation));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "servoctl stream: %s\n", e.what());
+    return 2;
+  }
+  const auto decimation = static_cast<std::uint16_t>(cli.decimation);
+  std::unique_ptr<TelemetryLink> link;
+  try {
+    link = std::make_unique<TelemetryLink>(bus, node, timeout);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 4;
+  }
+  hil::StreamAssembler stream(mask, decimation);
+  bool started = false;
+  const TelemetryLink::OnValue on_value = [&](std::uint32_t base, const protocol::ValueFrame& v) {
+    // Frames before the START answer belong to an earlier stream.
+    if (started && base == protocol::kTelemetryBase) stream.add(v);
+  };
+  std::uint64_t produced = 0;
+  try {
+    const auto r = link->ask({protocol::TelemetryCommand::stream_start, 0, mask, decimation, 0, 0, 0}, on_value);
+    if (r.status != params::ParamStatus::ok)
+      throw Refused(fmt::format("stream: refused: {} (signals {}, decimation {})", params::to_string(r.status), cli.signals, cli.decimation));
+    started = true;
+    std::fprintf(stderr, "servoctl stream: %s every %d samples (%.1f Hz), %u frames per sample, for %.1f s\n", cli.signals.c_str(),
+                 cli.decimation, 1e4 / cli.decimation, r.arg, cli.duration_s);
+    link->receive_for(std::chrono::nanoseconds(static_cast<std::int64_t>(cli.duration_s * 1e9)), on_value);
+    const auto s = link->ask({protocol::TelemetryCommand::stream_stop, 0, 0, 0, 0, 0, 0}, on_value);
+    produced = s.data;
+    // Frames already on their way when STOP was answered.
+    link->receive_for(std::chrono::milliseconds(50), on_value, std::chrono::milliseconds(20));
+  } catch (const NoAnswer& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 3;
+  } catch (const Refused& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 1;
+  }
+  stream.finish(produced);
+  try {
+    hostlib::write_file_atomically(cli.csv, hil::telemetry_csv(stream.rows(), mask));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 2;
+  }
+  std::fprintf(stderr, "servoctl stream: %zu samples into %s; %llu frames received, %llu lost, %llu inconsistent\n", stream.rows().size(),
+               cli.csv.c_str(), static_cast<unsigned long long>(stream.received()), static_cast<unsigned long long>(stream.lost()),
+               static_cast<unsigned long long>(stream.inconsistent()));
+  if (produced == 0) {
+    std::fprintf(stderr, "servoctl stream: no telemetry: is the drive running samples (a plant or the sample timer)?\n");
+    return 3;
+  }
+  return stream.lost() || stream.inconsistent() ? 5 : 0;
+}
+
+}  // namespace servoctl

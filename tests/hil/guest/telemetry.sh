@@ -1,0 +1,52 @@
+# Runs in the VM: servoctl stream and capture against servo-fw over vcan0 while hil-plant drives
+# it (lockstep); the CSV values must be the firmware's own record (servo-fw --record) for the
+# same sample index: e, x, x_d, u, faults, generation exactly (same 17-digit text), phi_hat to
+# the telemetry's resolution (high word of Q59: 2^-27 V).
+set -u
+failures=0
+ok() { echo "ok:   $*"; }
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+mkdir -p out
+./servo-fw --scenario step5 --controller nn --record out/fw.csv 2>out/fw.log &
+fw=$!
+./hil-plant --plant hdd.toml --duration-s 6 2>out/plant.log &
+plant=$!
+sleep 1
+# Bad input first: refused with the reason, nothing started.
+./servoctl stream --csv out/bad.csv --signals e,bogus > out/bad1.txt 2>&1; s=$?
+[ $s -eq 2 ] && grep -q "unknown signal 'bogus'" out/bad1.txt && ok "unknown signal refused: $(cat out/bad1.txt)" || { fail "unknown signal exit $s"; cat out/bad1.txt; }
+./servoctl stream --csv out/bad.csv --decimation 0 > out/bad2.txt 2>&1; s=$?
+[ $s -eq 2 ] && grep -q "decimation 0" out/bad2.txt && ok "decimation 0 refused: $(cat out/bad2.txt)" || { fail "decimation 0 exit $s"; cat out/bad2.txt; }
+./servoctl capture --csv out/bad.csv --signals e,x,x_d,u --samples 5000 > out/bad3.txt 2>&1; s=$?
+[ $s -eq 1 ] && grep -q "do not fit" out/bad3.txt && ok "capture too big refused: $(cat out/bad3.txt)" || { fail "capture too big exit $s"; cat out/bad3.txt; }
+[ ! -e out/bad.csv ] && ok "no CSV written on refusal" || fail "a CSV was written on refusal"
+
+./servoctl stream --csv out/stream.csv --signals e,x,x_d,u,phi_hat,faults,generation --decimation 10 --duration 1.5 2>out/stream.log; s=$?
+[ $s -eq 0 ] && ok "stream: $(tail -1 out/stream.log)" || { fail "stream exit $s"; cat out/stream.log; }
+./servoctl capture --csv out/capture.csv --signals e,x_d,u --samples 2000 --trigger step:1 --wait 30 2>out/capture.log; s=$?
+[ $s -eq 0 ] && ok "capture: $(tail -1 out/capture.log)" || { fail "capture exit $s"; cat out/capture.log; }
+grep -q "uploaded 2000/2000" out/capture.log && grep -q "armed: 2000 samples" out/capture.log && ok "capture progress on stderr" || fail "capture progress"
+wait $plant
+wait $fw
+
+head -1 out/stream.csv | grep -q "^k,t_s,e_um,x_um,x_d_um,u_V,phi_hat_V,faults,generation$" && ok "stream header in user units" || { fail "stream header"; head -1 out/stream.csv; }
+head -1 out/capture.csv | grep -q "^k,t_s,e_um,x_d_um,u_V$" && ok "capture header in user units" || { fail "capture header"; head -1 out/capture.csv; }
+# fw.csv: k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_code,mode,faults,generation,sigma_hat,m_hat,phi_hat,...
+awk -F, 'NR == FNR { if (FNR > 1) { e[$1] = $8; x[$1] = $4; xd[$1] = $6; u[$1] = $10; f[$1] = $13; g[$1] = $14; p[$1] = $17 } next }
+  FNR > 1 { n++; k = $1
+    if (!(k in e)) { bad++; if (bad < 4) print "no firmware row for k " k; next }
+    d = $7 - p[k]; if (d < 0) d = -d
+    if ($3 != e[k] || $4 != x[k] || $5 != xd[k] || $6 != u[k] || $8 != f[k] || $9 != g[k] || d >= 7.4505806e-9) { bad++; if (bad < 4) print "k " k ": " $0 }
+    if (p[k] != 0) live++ }
+  END { printf "%d rows, %d differ, %d with phi_hat != 0\n", n, bad, live; exit (n > 100 && bad == 0 && live > 0) ? 0 : 1 }' out/fw.csv out/stream.csv > out/cmp_stream.txt \
+  && ok "stream CSV = firmware record: $(tail -1 out/cmp_stream.txt)" || { fail "stream CSV against the record"; cat out/cmp_stream.txt; }
+awk -F, 'NR == FNR { if (FNR > 1) { e[$1] = $8; xd[$1] = $6; u[$1] = $10 } next }
+  FNR == 2 { first = $1 }
+  FNR > 1 { n++; k = $1
+    if (!(k in e) || $3 != e[k] || $4 != xd[k] || $5 != u[k]) { bad++; if (bad < 4) print "k " k ": " $0 } }
+  END { prev = xd[first - 1]; jump = xd[first] - prev; if (jump < 0) jump = -jump
+    printf "%d rows from k %d, %d differ, reference jump at the trigger %.3f um\n", n, first, bad, jump
+    exit (n == 2000 && bad == 0 && jump >= 1) ? 0 : 1 }' out/fw.csv out/capture.csv > out/cmp_capture.txt \
+  && ok "capture CSV = firmware record, starts at the reference edge: $(tail -1 out/cmp_capture.txt)" || { fail "capture CSV against the record"; cat out/cmp_capture.txt; }
+echo "$failures failure(s)"
+exit $failures
