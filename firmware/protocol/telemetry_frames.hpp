@@ -23,7 +23,7 @@
 //   38 CAPTURE_ARM    seq mask(u16) samples(u16) trigger(u8) signal(u8)
 //                                                         b8 seq st signals capacity(u32 samples for this mask)
 //   39 CAPTURE_LEVEL  seq level(i32)                      b9 seq st 00 level (raw, in the trigger signal's Q format)
-//   3a CAPTURE_STATUS seq                                 ba seq st state recorded samples(u16) | trigger index low 16 << 16
+//   3a CAPTURE_STATUS seq                                 ba seq st state samples recorded(u32)
 //   3b CAPTURE_INDEX  seq                                 bb seq st state index of the first captured sample(u32)
 //   3c CAPTURE_UPLOAD seq first(u16) count(u16)           bc seq st signals frames that follow(u32)
 //   3d CAPTURE_ABORT  seq                                 bd seq st state 0

@@ -53,6 +53,16 @@ TEST(TelemetryCodec, RequestsRoundTripAndOddFramesAreRefused) {
   EXPECT_EQ(protocol::decode(v, 7, f), protocol::DecodeError::wrong_length);
 }
 
+TEST(TelemetryCodec, TheDocumentedCansendStartDecodesAsDocumented) {
+  // docs/telemetry.md: cansend vcan0 601#3001120014000000 = stream e and u every 20th sample.
+  const std::uint8_t b[8] = {0x30, 0x01, 0x12, 0x00, 0x14, 0x00, 0x00, 0x00};
+  TelemetryRequest q;
+  ASSERT_EQ(protocol::decode(b, 8, q), protocol::DecodeError::none);
+  EXPECT_EQ(q.command, TelemetryCommand::stream_start);
+  EXPECT_EQ(q.a, (1u << static_cast<int>(Signal::e)) | (1u << static_cast<int>(Signal::u)));
+  EXPECT_EQ(q.b, 20u);
+}
+
 TEST(TelemetryRing, DecimationPicksEveryNthSampleFromTheFirst) {
   app::Telemetry t;
   app::ServoLoop loop;
