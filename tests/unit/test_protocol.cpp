@@ -263,6 +263,60 @@ std::vector<Layout> layouts() {
                  EXPECT_EQ(back, tag);
                  return Values{{"tag", le64(tag.data())}};
                }});
+  // The telemetry commands (0x30-0x3D) on the parameter request / response ids.
+  struct TReq { TelemetryCommand c; const char* prefix; };
+  for (const TReq r : {TReq{TelemetryCommand::stream_start, "stream_start"}, TReq{TelemetryCommand::stream_stop, "stream_stop"},
+                       TReq{TelemetryCommand::capture_arm, "capture_arm"}, TReq{TelemetryCommand::capture_level, "capture_level"},
+                       TReq{TelemetryCommand::capture_status, "capture_status"}, TReq{TelemetryCommand::capture_index, "capture_index"},
+                       TReq{TelemetryCommand::capture_upload, "capture_upload"}, TReq{TelemetryCommand::capture_abort, "capture_abort"}}) {
+    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c), [r](std::mt19937& rng, std::uint8_t* b) {
+                   const bool ab = r.c == TelemetryCommand::stream_start || r.c == TelemetryCommand::capture_arm || r.c == TelemetryCommand::capture_upload;
+                   const bool arm = r.c == TelemetryCommand::capture_arm;
+                   const TelemetryRequest q{r.c, u8(rng), ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0}, ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0},
+                                            arm ? u8(rng) : std::uint8_t{0}, arm ? u8(rng) : std::uint8_t{0},
+                                            r.c == TelemetryCommand::capture_level ? static_cast<std::int32_t>(rng()) : 0};
+                   const std::uint8_t length = encode(q, b);
+                   TelemetryRequest back;
+                   EXPECT_EQ(decode(b, length, back), DecodeError::none);
+                   EXPECT_EQ(back, q);
+                   const std::string p = r.prefix;
+                   Values v{{"command", static_cast<int>(r.c)}, {p + "_seq", q.seq}};
+                   if (r.c == TelemetryCommand::stream_start) {
+                     v[p + "_mask"] = q.a;
+                     v[p + "_decimation"] = q.b;
+                   } else if (arm) {
+                     v[p + "_mask"] = q.a;
+                     v[p + "_samples"] = q.b;
+                     v[p + "_trigger"] = q.trigger;
+                     v[p + "_signal"] = q.signal;
+                   } else if (r.c == TelemetryCommand::capture_upload) {
+                     v[p + "_first"] = q.a;
+                     v[p + "_count"] = q.b;
+                   } else if (r.c == TelemetryCommand::capture_level) {
+                     v[p + "_level"] = q.level;
+                   }
+                   return v;
+                 }});
+  }
+  struct TResp { std::uint8_t c; const char* prefix; const char* arg; const char* data; };
+  for (const TResp r : {TResp{0xB0, "stream_start", "frames_per_group", "generation"}, TResp{0xB1, "stream_stop", nullptr, "frames"},
+                        TResp{0xB8, "capture_arm", "signals", "capacity"}, TResp{0xB9, "capture_level", nullptr, "level"},
+                        TResp{0xBA, "capture_status", "state", "recorded"}, TResp{0xBB, "capture_index", "state", "first_index"},
+                        TResp{0xBC, "capture_upload", "signals", "frames"}, TResp{0xBD, "capture_abort", "state", nullptr}}) {
+    t.push_back({std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
+                   const TelemetryResponse a{r.c, u8(rng), static_cast<ParamStatus>(rng() % 8), r.arg ? u8(rng) : std::uint8_t{0},
+                                             r.data ? static_cast<std::uint32_t>(rng()) : 0u};
+                   encode(a, b);
+                   TelemetryResponse back;
+                   EXPECT_EQ(decode(b, 8, back), DecodeError::none);
+                   EXPECT_EQ(back, a);
+                   const std::string p = r.prefix;
+                   Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
+                   if (r.arg) v[p + "_" + r.arg] = a.arg;
+                   if (r.data) v[p + "_" + r.data] = a.data;
+                   return v;
+                 }});
+  }
   // TELEMETRY and CAPTURE: one layout per signal id (the multiplexor), the value raw.
   for (std::uint8_t i = 0; i < kSignalCount; ++i) {
     for (const bool capture : {false, true}) {
@@ -304,6 +358,10 @@ TEST(Protocol, EveryFrameIdOfTheProtocolHeadersHasADbcMessageAndALayout) {
     if (known_command(static_cast<std::uint8_t>(c))) {
       EXPECT_TRUE(muxes.count({kParamRequestBase, c})) << "request command " << c;
       EXPECT_TRUE(muxes.count({kParamResponseBase, c | kResponseFlag})) << "response command " << c;
+    }
+    if (known_telemetry_command(static_cast<std::uint8_t>(c))) {
+      EXPECT_TRUE(muxes.count({kParamRequestBase, c})) << "telemetry request command " << c;
+      EXPECT_TRUE(muxes.count({kParamResponseBase, c | kTelemetryResponseFlag})) << "telemetry response command " << c;
     }
     if (sec::valid_security_command(static_cast<std::uint8_t>(c))) {
       EXPECT_TRUE(muxes.count({sec::kSecurityAckBase, c})) << "security ACK " << c;
