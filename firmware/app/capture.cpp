@@ -16,7 +16,7 @@ params::ParamStatus Capture::arm(std::uint16_t mask, std::uint16_t samples, Trig
   if (samples == 0 || samples > capacity(mask)) return params::ParamStatus::out_of_range;
   if (static_cast<std::uint8_t>(trigger) >= protocol::kTriggerCount) return params::ParamStatus::malformed;
   const auto sig = static_cast<std::uint8_t>(signal);
-  if ((trigger == Trigger::rising || trigger == Trigger::falling) && (sig == 0 || !(protocol::kCapturableMask & (1u << sig))))
+  if ((trigger == Trigger::rising || trigger == Trigger::falling) && (sig == 0 || sig >= protocol::kSignalCount || !(protocol::kCapturableMask & (1u << sig))))
     return params::ParamStatus::unknown_id;
   if (trigger == Trigger::step && staged_.level <= 0) return params::ParamStatus::out_of_range;  // would fire at once
   const CaptureState s = state();
@@ -26,7 +26,10 @@ params::ParamStatus Capture::arm(std::uint16_t mask, std::uint16_t samples, Trig
     if (mask & (1u << i)) staged_.signal[staged_.count++] = i;
   staged_.samples = samples;
   staged_.trigger = trigger;
-  staged_.trigger_signal = trigger == Trigger::step ? static_cast<std::uint8_t>(Signal::x_d) : sig;
+  // The word the trigger looks at (checked above for rising / falling; `now` ignores it).
+  staged_.trigger_signal = trigger == Trigger::step ? static_cast<std::uint8_t>(Signal::x_d)
+                           : trigger == Trigger::now ? std::uint8_t{0}
+                                                     : sig;
   upload_left_ = 0;
   bump(arm_requests_);
   return params::ParamStatus::ok;

@@ -175,7 +175,17 @@ TEST(CaptureBuffer, LimitsAndStates) {
   cap->set_level(0);
   EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::step, Signal::k), params::ParamStatus::out_of_range);  // would fire at once
   EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::rising, Signal::w_hat_max), params::ParamStatus::unknown_id);
+  // A trigger signal id beyond the table (found by the fuzzer: the bit test shifted by 56).
+  EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::rising, static_cast<Signal>(56)), params::ParamStatus::unknown_id);
   EXPECT_EQ(cap->begin_upload(0, 1), params::ParamStatus::wrong_state);
+  {
+    // `now` ignores the trigger signal: any byte is accepted and never used as an index.
+    auto any = std::make_unique<app::Capture>();
+    ASSERT_EQ(any->arm(three, 2, protocol::Trigger::now, static_cast<Signal>(200)), params::ParamStatus::ok);
+    any->on_sample(sample(0));
+    any->on_sample(sample(1));
+    EXPECT_EQ(any->state(), protocol::CaptureState::done);
+  }
   ASSERT_EQ(cap->arm(three, 5461, protocol::Trigger::now, Signal::k), params::ParamStatus::ok);
   EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::now, Signal::k), params::ParamStatus::wrong_state);  // still armed
   for (std::uint32_t k = 0; k < 6000; ++k) cap->on_sample(sample(k));
