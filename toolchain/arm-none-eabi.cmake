@@ -39,6 +39,10 @@ set(CMAKE_TRY_COMPILE_PLATFORM_VARIABLES HDDSERVO_CPU HDDSERVO_CPU_FLAGS HDDSERV
 # writes <object>.ci (per-function frame sizes + direct/indirect call edges) beside each object:
 # scripts/check-image reads them to bound the stack.
 set(_tc_common "${HDDSERVO_CPU_FLAGS} -g -ffreestanding -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su")
+# ccache does not keep -fcallgraph-info output: a cache hit leaves no .ci, and check-image would
+# lose the source locations of indirect calls. Cross builds never go through a compiler launcher.
+set(CMAKE_C_COMPILER_LAUNCHER "")
+set(CMAKE_CXX_COMPILER_LAUNCHER "")
 set(CMAKE_C_FLAGS_INIT   "${_tc_common}")
 set(CMAKE_CXX_FLAGS_INIT "${_tc_common} -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-unwind-tables -fno-asynchronous-unwind-tables")
 set(CMAKE_ASM_FLAGS_INIT "${HDDSERVO_CPU_FLAGS}")
