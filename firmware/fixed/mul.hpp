@@ -327,22 +327,49 @@ HDDSERVO_INLINE constexpr std::int64_t apply_u32(const ScaledGain& g, std::uint3
 //   round(v c) = floor((v c 2^32 + 2^(shift_hi - 1)) / 2^shift_hi),  v c 2^32 = floor(v m / 2^32)
 // which is exactly mul_shift_round(v, m, 32 + shift_hi) (the bits below 2^32 cannot carry into
 // the result when shift_hi >= 1), without saturation (|result| < 2^61). Coefficients outside
-// that range (c >= 2^-2 or c < 2^-63) keep the general exact path (shift_hi = 0).
+// that range take the second form below (shift in [1, 31]) or the general exact path (shift <= 0,
+// 32 or >= 64: c >= 2^30, c in [2^-2, 2^-1) or c < 2^-63).
+// A second fast form covers c in [2^-2, 2^30) (shift in [1, 31], e.g. T k_m into m^'s Q83), where
+// the result can exceed int64 and saturates: with v m = H 2^32 + L (H = floor(v m / 2^32), the
+// low word L = (v_lo m) mod 2^32),
+//   round(v c) = H 2^(32 - s) + floor((L + 2^(s-1)) / 2^s),  saturated,
+// exactly mul_shift_round's shift < 32 branch, with 32-bit shifts only.
 struct WideGain {
   ScaledGain gain;
-  std::int32_t shift_hi = 0;  // gain.shift - 32 if in [1, 31], else 0 (general path)
+  std::int32_t shift_hi = 0;  // gain.shift - 32 if in [1, 31], else 0
+  std::int32_t shift_lo = 0;  // gain.shift if in [1, 31] (and shift_hi == 0), else 0; both 0: general path
 
   static constexpr WideGain from(const ScaledGain& g) {
-    WideGain w{g, 0};
+    WideGain w{g, 0, 0};
     if (g.mantissa == 0) w.shift_hi = 1;  // c = 0: the fast path gives 0
     if (g.mantissa != 0 && g.shift >= 33 && g.shift <= 63) w.shift_hi = g.shift - 32;
+    if (g.mantissa != 0 && g.shift >= 1 && g.shift <= 31) w.shift_lo = g.shift;
     return w;
   }
   constexpr bool operator==(const WideGain&) const = default;
 };
 
+// round(v m 2^-s) saturated, m in [0, 2^31), s in [1, 31] (see WideGain).
+HDDSERVO_INLINE constexpr std::int64_t round_mul_64x32_sat(std::int64_t v, std::int32_t m, int s) {
+  const std::uint64_t p = umul(static_cast<std::uint32_t>(v), static_cast<std::uint32_t>(m));
+  const auto low_word = static_cast<std::uint32_t>(p);
+  const std::int64_t h = smlal(static_cast<std::int64_t>(p >> 32), static_cast<std::int32_t>(v >> 32), m);  // |h| < 2^62
+  const int up = 32 - s;
+  const std::int64_t limit = INT64_MAX >> up;
+  if (h > limit) return INT64_MAX;
+  if (h < -limit - 1) return INT64_MIN;
+  // h << up with 32-bit shifts (up in [1, 31]); no overflow after the limit check.
+  const auto h_lo = static_cast<std::uint32_t>(h);
+  const auto h_hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(h) >> 32);
+  const std::uint32_t r_hi = (h_hi << up) | (h_lo >> s);
+  const std::uint32_t r_lo = h_lo << up;
+  const std::uint32_t low = (low_word >> s) + ((low_word >> (s - 1)) & 1u);  // floor((L + 2^(s-1)) / 2^s) <= 2^(32-s)
+  return add_sat_up(detail::join(r_lo, r_hi), low);
+}
+
 HDDSERVO_INLINE constexpr std::int64_t apply_wide(const WideGain& w, std::int64_t v) {
   if (w.shift_hi > 0) return round_mulhi_64x32(v, w.gain.mantissa, w.shift_hi);
+  if (w.shift_lo > 0) return round_mul_64x32_sat(v, w.gain.mantissa, w.shift_lo);
   return w.gain.apply(v);
 }
 
