@@ -6,6 +6,7 @@
 set -euo pipefail
 repo="$1" board="$2" image="$3" work="$4" samples="$5"
 here=$(dirname "$0")
+mkdir -p "$work"  # the first test to run may be this one (ctest -j on a fresh build dir)
 status=0
 for controller in 1 2; do
   for scenario in sine200 step5; do
