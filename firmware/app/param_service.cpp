@@ -16,6 +16,17 @@ std::uint32_t chunk(std::string_view text, std::uint8_t k) {
 }
 }  // namespace
 
+bool ParamService::rescales_running_loop(const params::ParamSet& active, const params::ParamSet& set, std::size_t& bad) {
+  if (active.get<params::ParamId::controller>() == 0) return false;
+  for (std::size_t i = 0; i < params::kParamCount; ++i) {
+    if ((params::kParamTable[i].flags & params::kFlagStopToChange) && set.raw[i] != active.raw[i]) {
+      bad = i;
+      return true;
+    }
+  }
+  return false;
+}
+
 protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, std::uint64_t now_ms) {
   protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag), q.seq,
                             ParamStatus::ok, q.arg0, 0};
@@ -83,7 +94,13 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
       if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
       const params::ParamSet before = loop_.params();
       std::size_t bad = 0;
-      r.status = loop_.stage(staged(), bad);
+      if (loop_.commit_pending()) {  // the last commit has not reached a sample boundary yet (no samples?)
+        r.status = ParamStatus::wrong_state;
+        r.arg = 0;
+        r.data = loop_.generation();
+        break;
+      }
+      r.status = rescales_running_loop(before, staged(), bad) ? ParamStatus::wrong_state : loop_.stage(staged(), bad);
       if (r.status == ParamStatus::ok) {
         previous_ = before;
         have_previous_ = true;
@@ -116,6 +133,38 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
     case ParamCommand::discard:
       r.arg = 0;
       dirty_ = false;
+      r.data = loop_.generation();
+      break;
+    case ParamCommand::state:
+      if (q.arg0 == protocol::kStateGeneral) {
+        std::uint8_t flags = 0;
+        if (dirty_) flags |= protocol::kStateStagedChanges;
+        if (loop_.commit_pending()) flags |= protocol::kStateCommitPending;
+        if (lock_) flags |= protocol::kStateWriteLock;
+        if (lock_ && lock_->unlocked(now_ms)) flags |= protocol::kStateUnlocked;
+        if (storage_fitted_) flags |= protocol::kStateStorage;
+        r.arg = flags;
+        r.data = loop_.generation();
+      } else if (q.arg0 == protocol::kStateBoot) {
+        r.arg = boot_status_;
+        r.data = boot_generation_;
+      } else {
+        r.status = ParamStatus::malformed;
+      }
+      break;
+    case ParamCommand::save:
+    case ParamCommand::load:
+      // With storage fitted, the caller routes these to app::serve_storage (param_storage.hpp):
+      // a direct call on the concrete store, no virtual dispatch in this (MCU-linked) function.
+      r.arg = 0;
+      if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
+      r.status = ParamStatus::wrong_state;
+      r.arg = protocol::kNoStorage;
+      break;
+    case ParamCommand::defaults:
+      r.arg = 0;
+      if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
+      stage_whole_set(params::default_params());
       r.data = loop_.generation();
       break;
     case ParamCommand::mode:

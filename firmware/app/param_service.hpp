@@ -6,6 +6,13 @@
 // kept for ROLLBACK. Every write, commit, rollback and mode change must pass the write lock
 // (security::UnlockSession::authorize_write) when one is given; reads never need it. A refused
 // request leaves the staged and the active set as they were.
+//
+// With storage fitted (app::serve_storage, param_storage.hpp), SAVE writes the active set to non-volatile storage, LOAD
+// stages the stored set and DEFAULTS the table defaults - both still need a COMMIT, so the switch
+// happens at a sample boundary like any other and can be inspected (READ staged) or dropped
+// (DISCARD) first. All three need the lock. A COMMIT that would change a board-scaling parameter
+// (kFlagStopToChange) while the controller runs is refused with wrong_state (the same rule as a
+// WRITE, and what keeps a LOAD or DEFAULTS from rescaling a running loop).
 #pragma once
 
 #include <cstdint>
@@ -26,16 +33,37 @@ class ParamService {
   // (so a set staged on the loop directly, e.g. at start-up, is what writes build on).
   const params::ParamSet& staged() const { return dirty_ ? staged_ : loop_.params(); }
   void set_lock(security::UnlockSession* lock) { lock_ = lock; }
+  // Non-volatile storage: handle() answers SAVE / LOAD with wrong_state + kNoStorage (after the
+  // lock check); a board with storage routes them to app::serve_storage instead and says so here
+  // (STATE). The boot code reports what it loaded at start-up (STATE which = 1).
+  void set_storage_fitted(bool fitted) { storage_fitted_ = fitted; }
+  void set_boot_info(std::uint8_t load_status, std::uint32_t generation) {
+    boot_status_ = load_status;
+    boot_generation_ = generation;
+  }
+  bool staged_changes() const { return dirty_; }
+
+  // For app::serve_storage: the write lock's verdict, and LOAD's staging of a whole set.
+  params::ParamStatus authorize(std::uint64_t now_ms) {
+    return lock_ ? lock_->authorize_write(now_ms) : params::ParamStatus::ok;
+  }
+  void stage_whole_set(const params::ParamSet& set) {
+    staged_ = set;
+    dirty_ = true;
+  }
+  const params::ParamSet& active() const { return loop_.params(); }
 
   protocol::ParamResponse handle(const protocol::ParamRequest& q, std::uint64_t now_ms);
 
  private:
-  params::ParamStatus authorize(std::uint64_t now_ms) {
-    return lock_ ? lock_->authorize_write(now_ms) : params::ParamStatus::ok;
-  }
 
+  // A stop-to-change parameter that `set` would change while the controller runs, or none.
+  static bool rescales_running_loop(const params::ParamSet& active, const params::ParamSet& set, std::size_t& bad);
   ServoLoop& loop_;
   security::UnlockSession* lock_;
+  bool storage_fitted_ = false;
+  std::uint8_t boot_status_ = protocol::kNoStorage;
+  std::uint32_t boot_generation_ = 0;
   params::ParamSet staged_;
   params::ParamSet previous_{};
   bool have_previous_ = false;

@@ -3,6 +3,7 @@
 // and the format's compile-time facts are asserted. Nothing here is linked into an image unless
 // referenced (hddservo_core is a static library).
 #include "persist/param_store.hpp"
+#include "persist/store_adapter.hpp"
 
 namespace hddservo::persist {
 namespace compile_check {
@@ -26,6 +27,7 @@ static_assert(Flash<NullFlash>);
 // External linkage on purpose: the code is emitted, so `size` on this object gives the store's
 // footprint on each target.
 template class ParamStore<compile_check::NullFlash>;
+template class StoreAdapter<compile_check::NullFlash>;  // the parameter service's storage hook
 
 // One slot fits one 2 KiB STM32G4/G0 page many times over.
 static_assert(kSlotBytes <= 2048, "a slot no longer fits one STM32G4/G0 page");

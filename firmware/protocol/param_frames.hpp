@@ -5,12 +5,19 @@
 //
 //   request                                   response (byte 0 = command | 0x80, byte 1 = seq, byte 2 = status)
 //   01 GET_INFO  seq                          81 seq st count(u8) generation(u32)
+//   03 STATE     seq which                    83 seq st arg data              which 0: arg = StateFlags, data = generation
+//                                                                             which 1: arg = LoadStatus at boot (FF: no storage), data = its generation
 //   02 DESCRIBE  seq index field              82 seq st index data(4)        field: see DescribeField
 //   10 READ      seq id which(0 act, 1 stg)   90 seq st id value(i32)
 //   11 WRITE     seq id value(i32) 00         91 seq st id value(i32)        stages; the active set is untouched
 //   12 COMMIT    seq                          92 seq st bad_id generation(u32)  the staged set, at a sample boundary
 //   13 ROLLBACK  seq                          93 seq st 00 generation(u32)   back to the set before the last commit
 //   14 DISCARD   seq                          94 seq st 00 generation(u32)   staged := active
+//   15 SAVE      seq                          95 seq st slot generation(u32)  the active set into non-volatile storage
+//                                             failed: st 04 wrong_state, arg = SaveStatus (FF: no storage), data = FlashStatus
+//   16 LOAD      seq                          96 seq st load generation(u32)  staged := the stored set; COMMIT applies it
+//                                             load = LoadStatus (0/1 slot A/B); nothing loadable: st 04, staged untouched
+//   17 DEFAULTS  seq                          97 seq st 00 generation(u32)   staged := the table defaults; COMMIT applies it
 //   20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1 run, 2 reset)
 //   anything else                             80 seq 06 (malformed)          so a host newer than the drive is told
 //
@@ -38,11 +45,15 @@ inline constexpr std::uint8_t kParamFrameLength = 8;
 enum class ParamCommand : std::uint8_t {
   get_info = 0x01,
   describe = 0x02,
+  state = 0x03,
   read = 0x10,
   write = 0x11,
   commit = 0x12,
   rollback = 0x13,
   discard = 0x14,
+  save = 0x15,
+  load = 0x16,
+  defaults = 0x17,
   mode = 0x20,
 };
 inline constexpr std::uint8_t kResponseFlag = 0x80;
@@ -60,6 +71,17 @@ enum DescribeField : std::uint8_t {
   kDescribeUnitChunk = 32,
 };
 inline constexpr std::uint8_t kMaxNameChunks = 8;  // names and units up to 32 characters
+
+// STATE which = 0: flags in arg.
+enum StateFlags : std::uint8_t {
+  kStateStagedChanges = 1,  // writes, LOAD or DEFAULTS staged and not yet committed
+  kStateCommitPending = 2,  // a commit waits for the next sample boundary
+  kStateWriteLock = 4,      // a write lock is fitted
+  kStateUnlocked = 8,       // ... and the drive is unlocked now
+  kStateStorage = 16,       // non-volatile storage is fitted (SAVE / LOAD work)
+};
+enum StateWhich : std::uint8_t { kStateGeneral = 0, kStateBoot = 1 };
+inline constexpr std::uint8_t kNoStorage = 0xFF;  // SAVE / LOAD / STATE boot: no storage fitted
 
 enum ModeWhat : std::uint8_t { kModeAdaptation = 1 };
 enum AdaptationMode : std::uint8_t { kAdaptationFreeze = 0, kAdaptationRun = 1, kAdaptationReset = 2 };
@@ -86,11 +108,15 @@ constexpr bool known_command(std::uint8_t c) {
   switch (static_cast<ParamCommand>(c)) {
     case ParamCommand::get_info:
     case ParamCommand::describe:
+    case ParamCommand::state:
     case ParamCommand::read:
     case ParamCommand::write:
     case ParamCommand::commit:
     case ParamCommand::rollback:
     case ParamCommand::discard:
+    case ParamCommand::save:
+    case ParamCommand::load:
+    case ParamCommand::defaults:
     case ParamCommand::mode:
       return true;
   }
@@ -102,11 +128,15 @@ constexpr std::uint8_t request_length(ParamCommand c) {
   switch (c) {
     case ParamCommand::get_info: return 2;
     case ParamCommand::describe: return 4;
+    case ParamCommand::state: return 3;
     case ParamCommand::read: return 4;
     case ParamCommand::write: return 7;
     case ParamCommand::commit: return 2;
     case ParamCommand::rollback: return 2;
     case ParamCommand::discard: return 2;
+    case ParamCommand::save: return 2;
+    case ParamCommand::load: return 2;
+    case ParamCommand::defaults: return 2;
     case ParamCommand::mode: return 4;
   }
   return 8;

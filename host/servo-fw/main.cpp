@@ -4,11 +4,18 @@
 //   servo-fw [--bus vcan0] [--node 1] [--params gains.toml] [--controller nn] [--scenario sine200]
 //            [--hold-ms 500] [--peer-timeout-s 2] [--record fw.csv]
 //            [--key-file drive.key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] | [--no-write-lock]
+//            [--flash params.flash]
 //
 // Parameter writes, commits and mode changes need an unlock (docs/security.md): the drive's key
 // comes from --key-file or, without it, is the one provisioned at build time
 // (HDDSERVO_DEVICE_KEY_HEX; the published development key unless set). --no-write-lock opens
 // writes to anyone on the bus (bench only).
+//
+// --flash FILE is the drive's non-volatile parameter storage (docs/persistence.md): a file-backed
+// emulation of the STM32G4's flash (2 pages of 2 KiB, page erase, double words programmed once),
+// created erased if missing. At boot servo-fw loads the stored set and says which slot and
+// generation it booted from, or that it fell back to the defaults and why; --params, --scenario
+// and --controller then apply on top. SAVE / LOAD / DEFAULTS over CAN use it (servoctl save ...).
 // Exit status: 0 after the plant's last sample; 2 bad arguments or parameters; 3 the plant went
 // silent for --peer-timeout-s (killed, hung or never started); 4 CAN setup failed.
 #include <CLI/CLI.hpp>
@@ -24,7 +31,9 @@
 #include "hal/socketcan/can_socket.hpp"
 #include "hal/socketcan/latency_histogram.hpp"
 #include "hil/firmware_node.hpp"
+#include "file_flash/emulated_flash.hpp"
 #include "hil/process_clock.hpp"
+#include "persist/store_adapter.hpp"
 #include "security/device_key.hpp"
 #include "security/unlock.hpp"
 #include "unlock/epoch_store.hpp"
@@ -72,9 +81,56 @@ int main(int argc, char** argv) {
                           ->check(CLI::Range(0.1, 3600.0));
   auto* open_opt = app.add_flag("--no-write-lock", no_write_lock, "BENCH ONLY: accept parameter writes from anyone on the bus");
   open_opt->excludes(key_opt)->excludes(dev_opt)->excludes(epoch_opt)->excludes(timeout_opt);
+  std::string flash_path, cut_model_name = "half_low";
+  long long cut_at = -1;
+  app.add_option("--flash", flash_path, "non-volatile parameter storage: a file-backed flash emulation (2 x 2 KiB pages), loaded at boot");
+  auto* cut_opt = app.add_option("--flash-cut-at", cut_at, "TEST: cut the flash's power at its K-th erase/program step from now")
+                      ->check(CLI::NonNegativeNumber);
+  app.add_option("--flash-cut-model", cut_model_name, "TEST: what the cut step leaves: not_started, completed, half_low, half_high, partial_bits, garbage")
+      ->needs(cut_opt);
   CLI11_PARSE(app, argc, argv);
+  if (cut_at >= 0 && flash_path.empty()) {
+    std::fprintf(stderr, "servo-fw: --flash-cut-at needs --flash\n");
+    return 2;
+  }
 
   params::ParamSet set = params::default_params();
+  using Storage = persist::StoreAdapter<hal::EmulatedFlash>;
+  std::unique_ptr<hal::EmulatedFlash> flash;
+  std::unique_ptr<Storage> storage;
+  persist::LoadResult boot;
+  if (!flash_path.empty()) {
+    try {
+      flash = std::make_unique<hal::EmulatedFlash>(hal::EmulatedFlash::open_file(flash_path, 2048, 2, {.fsync_each_operation = true}));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "servo-fw: --flash %s: %s\n", flash_path.c_str(), e.what());
+      return 2;
+    }
+    storage = std::make_unique<Storage>(*flash);
+    boot = storage->store().load();
+    const auto slots = fmt::format("slot A {}, slot B {}", persist::to_string(boot.slot[0].state), persist::to_string(boot.slot[1].state));
+    if (boot.from_flash()) {
+      set = boot.set;
+      std::fprintf(stderr, "servo-fw: flash %s: booted from slot %s, generation %u (%s)%s\n", flash_path.c_str(),
+                   persist::to_string(boot.loaded_slot()).data(), boot.generation, slots.c_str(),
+                   params_path.empty() && scenario.empty() && controller.empty() ? "" : "; --params/--scenario/--controller applied on top");
+    } else {
+      std::fprintf(stderr, "servo-fw: flash %s: %s (%s): running the table defaults\n", flash_path.c_str(),
+                   persist::to_string(boot.status).data(), slots.c_str());
+    }
+    if (cut_at >= 0) {
+      hal::CutModel model = hal::CutModel::half_low;
+      bool known = false;
+      for (const auto m : hal::kAllCutModels)
+        if (hal::to_string(m) == cut_model_name) model = m, known = true;
+      if (!known) {
+        std::fprintf(stderr, "servo-fw: --flash-cut-model: unknown '%s'\n", cut_model_name.c_str());
+        return 2;
+      }
+      flash->cut_power_at(static_cast<std::uint64_t>(cut_at), model);
+      std::fprintf(stderr, "servo-fw: TEST: the flash loses power at step %lld from now (%s)\n", cut_at, cut_model_name.c_str());
+    }
+  }
   try {
     if (!params_path.empty()) set = hostlib::load_param_file(params_path, set);
     if (!scenario.empty()) {
@@ -139,6 +195,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "servo-fw: write lock on (device id %u, %s, unlock ends after %.1f s idle)\n", id, key_source.c_str(),
                  unlock_timeout_s);
     fw->set_write_lock(lock.get());
+  }
+  if (storage) {
+    fw->set_storage(storage.get());
+    fw->param_service().set_boot_info(static_cast<std::uint8_t>(boot.status), boot.generation);
   }
   std::size_t bad = 0;
   if (const auto st = fw->loop().stage(set, bad); st != params::ParamStatus::ok) {

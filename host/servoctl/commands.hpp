@@ -23,4 +23,13 @@ struct SecurityCommands {
   bool run(Drive& drive);
 };
 
+// save | load | defaults (store_commands.cpp): the drive's non-volatile parameter storage.
+struct StoreCommands {
+  CLI::App* save = nullptr;
+  CLI::App* load = nullptr;
+  CLI::App* defaults = nullptr;
+  void add(CLI::App& app);
+  bool run(Drive& drive);
+};
+
 }  // namespace servoctl

@@ -8,6 +8,7 @@
 //   servoctl unlock --key-file drive.key [--device-id N] | lock | status
 //   servoctl stream --csv FILE [--signals e,u] [--decimation 20] [--duration 1]     (stream.cpp)
 //   servoctl capture --csv FILE [--signals e,u] [--samples 1000] [--trigger now]    (capture.cpp)
+//   servoctl save | load | defaults   (load and defaults stage a set; commit applies it)
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
 // so servoctl converts user units with the drive's own table, whatever firmware it runs.
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
   security_commands.add(app);
   servoctl::TelemetryCli telemetry;
   servoctl::add_telemetry_commands(app, telemetry);
+  StoreCommands store_commands;
+  store_commands.add(app);
   CLI11_PARSE(app, argc, argv);
   if (telemetry.stream->parsed() || telemetry.capture->parsed()) {
     const auto n = static_cast<std::uint8_t>(node);
@@ -80,7 +83,7 @@ int main(int argc, char** argv) {
   }
   Drive drive(*can, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms));
   try {
-    if (security_commands.run(drive)) {
+    if (security_commands.run(drive) || store_commands.run(drive)) {
     } else if (list->parsed()) {
       std::printf("%-22s %-20s %-26s %s\n", "name", "value", "range", "default");
       for (const auto& p : drive.table()) {
@@ -112,6 +115,8 @@ int main(int argc, char** argv) {
       const ParamCommand c = commit->parsed() ? ParamCommand::commit : rollback->parsed() ? ParamCommand::rollback : ParamCommand::discard;
       const char* what = commit->parsed() ? "commit" : rollback->parsed() ? "rollback" : "discard";
       const auto r = drive.ask({c, 0, 0, 0, 0});
+      if (r.status == params::ParamStatus::wrong_state && r.arg == 0)
+        throw Refused(fmt::format("{}: refused: the previous commit has not reached a sample boundary yet (is the loop running?)", what));
       if (r.status != params::ParamStatus::ok && r.arg != 0) {
         for (const auto& p : drive.table())
           if (p.id == r.arg) throw Refused(fmt::format("{}: refused: {} ({})", what, params::to_string(r.status), p.name));

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "persist/param_store.hpp"
 #include "security/unlock_service.hpp"
 #include "unlock/unlock_host.hpp"
 
@@ -40,7 +41,7 @@ void SecurityCommands::add(CLI::App& app) {
   unlock->add_option("--key-file", key_file, "the drive's key: 32 hex digits ('#' comment lines allowed)")->required()->check(CLI::ExistingFile);
   unlock->add_option("--device-id", device_id, "the drive's device id (default: its node id)")->check(CLI::Range(0LL, 0xFFFFFFFFLL));
   lock = app.add_subcommand("lock", "end the unlock now");
-  status = app.add_subcommand("status", "write lock state");
+  status = app.add_subcommand("status", "write lock, staged changes, generation, what the drive booted from");
 }
 
 bool SecurityCommands::run(Drive& drive) {
@@ -77,6 +78,18 @@ bool SecurityCommands::run(Drive& drive) {
     const auto a = drive.ask_security({SecurityCommand::status, 0});
     refused_if(a.ack, "status");
     std::printf("write lock: %s\n", describe(a.ack).c_str());
+    const auto g = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
+    if (g.status != params::ParamStatus::ok) return true;  // a drive without STATE
+    std::printf("generation: %u%s\n", g.data, (g.arg & protocol::kStateCommitPending) ? " (a commit is pending)" : "");
+    std::printf("staged changes: %s\n", (g.arg & protocol::kStateStagedChanges) ? "yes (commit or discard them)" : "none");
+    const auto b = drive.ask({ParamCommand::state, 0, protocol::kStateBoot, 0, 0});
+    if (!(g.arg & protocol::kStateStorage) || b.arg == protocol::kNoStorage) {
+      std::printf("storage: none\n");
+    } else if (b.arg <= 1) {
+      std::printf("storage: booted from slot %s, generation %u\n", b.arg == 0 ? "A" : "B", b.data);
+    } else if (b.arg <= static_cast<std::uint8_t>(persist::LoadStatus::defaults_flash_error)) {
+      std::printf("storage: booted with the table %s\n", persist::to_string(static_cast<persist::LoadStatus>(b.arg)).data());
+    }
     return true;
   }
   return false;

@@ -62,3 +62,8 @@ add_test(NAME vm_telemetry
           ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml ${CMAKE_CURRENT_SOURCE_DIR}/guest/telemetry.sh -- sh telemetry.sh)
 set_tests_properties(vm_telemetry PROPERTIES
   LABELS "vm;hil" TIMEOUT 300 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
+add_test(NAME vm_servoctl_persist
+  COMMAND ${VCAN_VM} run --timeout 180 --copy $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant> $<TARGET_FILE:servoctl>
+          ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml ${CMAKE_CURRENT_SOURCE_DIR}/guest/persist.sh -- sh persist.sh)
+set_tests_properties(vm_servoctl_persist PROPERTIES
+  LABELS "vm;hil" TIMEOUT 240 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)

@@ -166,6 +166,8 @@ std::vector<Layout> layouts() {
   // PARAM_REQUEST, one layout per command: signal names are <prefix>_<field>.
   struct Req { ParamCommand c; const char* prefix; const char* arg0; const char* arg1; bool value; };
   for (const Req r : {Req{ParamCommand::get_info, "info", nullptr, nullptr, false}, Req{ParamCommand::describe, "describe", "index", "field", false},
+                      Req{ParamCommand::state, "state", "which", nullptr, false}, Req{ParamCommand::save, "save", nullptr, nullptr, false},
+                      Req{ParamCommand::load, "load", nullptr, nullptr, false}, Req{ParamCommand::defaults, "defaults", nullptr, nullptr, false},
                       Req{ParamCommand::read, "read", "id", "which", false}, Req{ParamCommand::write, "write", "id", nullptr, true},
                       Req{ParamCommand::commit, "commit", nullptr, nullptr, false}, Req{ParamCommand::rollback, "rollback", nullptr, nullptr, false},
                       Req{ParamCommand::discard, "discard", nullptr, nullptr, false}, Req{ParamCommand::mode, "mode", "what", "value", false}}) {
@@ -204,7 +206,9 @@ std::vector<Layout> layouts() {
   for (const Resp r : {Resp{kUnknownCommandResponse, "unknown", nullptr, nullptr, false}, Resp{0x81, "info", "count", "generation", false},
                        Resp{0x82, "describe", "index", "data", false}, Resp{0x90, "read", "id", "value", true}, Resp{0x91, "write", "id", "value", true},
                        Resp{0x92, "commit", "bad_id", "generation", false}, Resp{0x93, "rollback", nullptr, "generation", false},
-                       Resp{0x94, "discard", nullptr, "generation", false}, Resp{0xA0, "mode", "what", "value", false}}) {
+                       Resp{0x94, "discard", nullptr, "generation", false}, Resp{0xA0, "mode", "what", "value", false},
+                       Resp{0x83, "state", "arg", "data", false}, Resp{0x95, "save", "slot", "generation", false},
+                       Resp{0x96, "load", "result", "generation", false}, Resp{0x97, "defaults", nullptr, "generation", false}}) {
     t.push_back({std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
                    const bool unknown = r.c == kUnknownCommandResponse;
                    const ParamResponse a{r.c, u8(rng), unknown ? ParamStatus::malformed : static_cast<ParamStatus>(rng() % 8),

@@ -4,6 +4,10 @@ failures=0
 ok() { echo "ok:   $*"; }
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 mkdir -p out
+# Answers can take a while in a VM on a loaded host (TCG): a generous timeout per answer.
+sc() { ./servoctl --timeout-ms 3000 "$@"; }
+# candump that gives up after 20 s instead of hanging the test when a frame never comes.
+dump_bg() { candump "$@" & dump=$!; (sleep 20; kill $dump 2>/dev/null) & }
 # The drive's key (a test key, not the development default) and a wrong one.
 echo "00112233445566778899aabbccddeeff" > drive.key
 echo "ffeeddccbbaa99887766554433221100" > wrong.key
@@ -13,43 +17,46 @@ fw=$!
 # A long run, stopped at the end (kill): the test's pace is the VM's, not the plant's.
 ./hil-plant --plant hdd.toml --duration-s 120 2>out/plant.log &
 plant=$!
-sleep 1
+# Until servo-fw has said it is up (a fixed sleep is not enough on a loaded host).
+i=0
+while [ $i -lt 120 ] && ! grep -q "waiting for SAMPLE" out/fw.log; do sleep 0.5; i=$((i + 1)); done
 # Write protection: locked from the start; a wrong key is refused; the right one unlocks.
-./servoctl set pid_kp 0.05 > out/locked.txt 2>&1; s=$?
+sc set pid_kp 0.05 > out/locked.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/locked.txt && ok "set while locked refused: $(cat out/locked.txt)" || { fail "set while locked exit $s"; cat out/locked.txt; }
-./servoctl status > out/status0.txt 2>&1 && grep -q "write lock: locked" out/status0.txt && ok "status: $(cat out/status0.txt)" || { fail "status"; cat out/status0.txt; }
-./servoctl unlock --key-file wrong.key > out/wrong.txt 2>&1; s=$?
+sc status > out/status0.txt 2>&1 && grep -q "write lock: locked" out/status0.txt && ok "status: $(cat out/status0.txt)" || { fail "status"; cat out/status0.txt; }
+sc unlock --key-file wrong.key > out/wrong.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "wrong response" out/wrong.txt && ok "wrong key refused: $(cat out/wrong.txt)" || { fail "wrong key exit $s"; cat out/wrong.txt; }
-./servoctl list > out/list.txt 2>&1 && grep -q "^pid_kp " out/list.txt && ok "list shows the table" || { fail "list"; cat out/list.txt; }
-./servoctl get pid_kp > out/get1.txt 2>&1 && grep -q "pid_kp = 0.02618 V/um" out/get1.txt && ok "get in user units" || { fail "get"; cat out/get1.txt; }
-./servoctl unlock --key-file drive.key > out/unlock.txt 2>&1 && grep -q "^unlocked" out/unlock.txt && ok "$(cat out/unlock.txt)" || { fail "unlock"; cat out/unlock.txt; }
-./servoctl set pid_kp 0.05 > out/set.txt 2>&1 && ok "set pid_kp 0.05 staged" || { fail "set"; cat out/set.txt; }
-./servoctl get pid_kp --staged | grep -q "pid_kp = 0.05 V/um" && ok "staged value reads back" || fail "staged read"
-./servoctl get pid_kp | grep -q "pid_kp = 0.02618 V/um" && ok "active value unchanged before commit" || fail "active changed before commit"
-./servoctl commit > out/commit.txt 2>&1 && ok "commit: $(cat out/commit.txt)" || { fail "commit"; cat out/commit.txt; }
+sc list > out/list.txt 2>&1 && grep -q "^pid_kp " out/list.txt && ok "list shows the table" || { fail "list"; cat out/list.txt; }
+sc get pid_kp > out/get1.txt 2>&1 && grep -q "pid_kp = 0.02618 V/um" out/get1.txt && ok "get in user units" || { fail "get"; cat out/get1.txt; }
+sc unlock --key-file drive.key > out/unlock.txt 2>&1 && grep -q "^unlocked" out/unlock.txt && ok "$(cat out/unlock.txt)" || { fail "unlock"; cat out/unlock.txt; }
+sc set pid_kp 0.05 > out/set.txt 2>&1 && ok "set pid_kp 0.05 staged" || { fail "set"; cat out/set.txt; }
+sc get pid_kp --staged | grep -q "pid_kp = 0.05 V/um" && ok "staged value reads back" || fail "staged read"
+sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && ok "active value unchanged before commit" || fail "active changed before commit"
+sc commit > out/commit.txt 2>&1 && ok "commit: $(cat out/commit.txt)" || { fail "commit"; cat out/commit.txt; }
 sleep 0.2
-./servoctl get pid_kp | grep -q "pid_kp = 0.05 V/um" && ok "active value after commit" || fail "active after commit"
-./servoctl set pid_kp 99 > out/bad1.txt 2>&1; s=$?
+sc get pid_kp | grep -q "pid_kp = 0.05 V/um" && ok "active value after commit" || fail "active after commit"
+sc set pid_kp 99 > out/bad1.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "outside" out/bad1.txt && ok "out-of-range refused: $(cat out/bad1.txt)" || { fail "out of range exit $s"; cat out/bad1.txt; }
-./servoctl set no_such 1 > out/bad2.txt 2>&1; s=$?
+sc set no_such 1 > out/bad2.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "unknown parameter" out/bad2.txt && ok "unknown name refused" || { fail "unknown name exit $s"; cat out/bad2.txt; }
-./servoctl set dac_full_scale 2 > out/bad3.txt 2>&1; s=$?
+# Each servoctl call reads the whole table first (hundreds of requests, seconds in a loaded VM;
+# reads do not extend an unlock): unlock again for the next group.
+sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock for the refusals"
+sc set dac_full_scale 2 > out/bad3.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "not allowed in the current state" out/bad3.txt && ok "board scaling while running refused: $(cat out/bad3.txt)" || { fail "wrong_state exit $s"; cat out/bad3.txt; }
 # The drive's own range check (servoctl checks before sending): a raw write of pid_kp = 0x7FFFFFFF
 # (7.99 V/um, above its 7.9 max) with cansend gets status 02 out_of_range, echoing seq 0x40 and id 0x3C.
-candump -L -n 1 vcan0,581:7FF > out/range.candump &
-dump=$!
+dump_bg -L -n 1 vcan0,581:7FF > out/range.candump
 sleep 0.2
 cansend vcan0 601#11403CFFFFFF7F00
 wait $dump
 grep -q "581#9140023C" out/range.candump && ok "drive refuses out-of-range with code 02: $(cat out/range.candump)" || { fail "drive range check"; cat out/range.candump; }
-./servoctl rollback > out/rb.txt 2>&1 && ok "rollback: $(cat out/rb.txt)" || { fail "rollback"; cat out/rb.txt; }
+sc rollback > out/rb.txt 2>&1 && ok "rollback: $(cat out/rb.txt)" || { fail "rollback"; cat out/rb.txt; }
 # A replayed response: after LOCK, the recorded UNLOCK_RESPONSE finds no challenge; sent again
 # after a fresh challenge it is the wrong answer. Either way the drive stays locked.
 response=$(sed -n 's/.*response \([0-9a-f]*\),.*/\1/p' out/unlock.txt)
-./servoctl lock > out/lock.txt 2>&1 && grep -q "lock: locked" out/lock.txt && ok "$(cat out/lock.txt)" || { fail "lock"; cat out/lock.txt; }
-candump -L -n 2 vcan0,581:7FF > out/replay.candump &
-dump=$!
+sc lock > out/lock.txt 2>&1 && grep -q "lock: locked" out/lock.txt && ok "$(cat out/lock.txt)" || { fail "lock"; cat out/lock.txt; }
+dump_bg -L -n 2 vcan0,581:7FF > out/replay.candump
 sleep 0.2
 cansend vcan0 "681#$response"
 cansend vcan0 601#5001
@@ -57,15 +64,15 @@ cansend vcan0 "681#$response"
 wait $dump
 # ACK [53 status detail ...]: 05 04 = locked, no_challenge; 05 06 = locked, wrong_response
 grep -q "581#530504" out/replay.candump && grep -q "581#530506" out/replay.candump && ok "replayed response refused twice: $(tr '\n' ' ' < out/replay.candump)" || { fail "replay"; cat out/replay.candump; }
-./servoctl set pid_kp 0.07 > out/replayed.txt 2>&1; s=$?
+sc set pid_kp 0.07 > out/replayed.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/replayed.txt && ok "set after the replays refused" || { fail "set after replay exit $s"; cat out/replayed.txt; }
 # An expired unlock: unlocked, then idle past --unlock-timeout-s 15 (reads do not count as activity;
 # 15 s because each servoctl call reads the whole table first, seconds in a loaded VM).
-./servoctl unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock again"
+sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock again"
 sleep 15.5
-./servoctl set pid_kp 0.07 > out/expired.txt 2>&1; s=$?
+sc set pid_kp 0.07 > out/expired.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/expired.txt && ok "set after the unlock expired refused" || { fail "set after expiry exit $s"; cat out/expired.txt; }
-./servoctl get pid_kp | grep -q "pid_kp = 0.02618 V/um" && ok "active set unchanged by the refused writes" || fail "active set changed"
+sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && ok "active set unchanged by the refused writes" || fail "active set changed"
 kill $plant
 wait $plant
 wait $fw  # exits 3 (the plant went silent) after writing its record

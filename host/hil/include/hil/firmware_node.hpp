@@ -19,6 +19,7 @@
 #include <cstdint>
 
 #include "app/param_service.hpp"
+#include "app/param_storage.hpp"
 #include "app/servo_loop.hpp"
 #include "app/telemetry_service.hpp"
 #include "hal/interfaces.hpp"
@@ -225,6 +226,11 @@ class FirmwareNode {
     lock_ = lock;
     app_.params().set_lock(lock);
   }
+  // Non-volatile parameter storage (servo-fw --flash): SAVE / LOAD go to it (null: none).
+  void set_storage(app::ParamStorage* storage) {
+    storage_ = storage;
+    app_.params().set_storage_fitted(storage != nullptr);
+  }
   const app::ParamService& param_service() const { return app_.params(); }
   app::ParamService& param_service() { return app_.params(); }
 
@@ -264,6 +270,17 @@ class FirmwareNode {
 
   void answer_param_request(const hal::CanFrame& f, std::int64_t now_ns) {
     ++counters_.param_requests;
+    protocol::ParamRequest q;
+    if (storage_ && !f.fd && protocol::decode(f.data.data(), f.length, q) == protocol::DecodeError::none &&
+        (q.command == protocol::ParamCommand::save || q.command == protocol::ParamCommand::load)) {
+      const protocol::ParamResponse r = app::serve_storage(app_.params(), *storage_, q, now_ms(now_ns));
+      hal::CanFrame out{};
+      out.id = protocol::frame_id(protocol::kParamResponseBase, options_.node);
+      out.length = protocol::kParamFrameLength;
+      protocol::encode(r, out.data.data());
+      (void)board_.can.send(out);
+      return;
+    }
     const hal::CanFrame out = hal::param_response(app_.params(), f, options_.node, now_ms(now_ns));
     (void)board_.can.send(out);
   }
@@ -292,6 +309,7 @@ class FirmwareNode {
   hal::ServoApp<HilBoard<Can>> app_;
   security::UnlockSession* lock_ = nullptr;
   app::TelemetryService telemetry_{app_.loop()};
+  app::ParamStorage* storage_ = nullptr;
   FirmwareCounters counters_{};
   bool started_ = false;
   bool safe_zero_ = false;
