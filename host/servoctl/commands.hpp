@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 
 #include "drive.hpp"
@@ -28,6 +29,23 @@ struct StoreCommands {
   CLI::App* save = nullptr;
   CLI::App* load = nullptr;
   CLI::App* defaults = nullptr;
+  void add(CLI::App& app);
+  bool run(Drive& drive);
+};
+
+// mode controller off|pid|nn | mode reference sine|square|constant [--amplitude-um A] [--freq-hz F]
+// [--offset-um O] | mode start pid|nn | mode stop | mode adaptation freeze|resume|reset
+// (mode_commands.cpp). Controller and reference are parameters: staged and committed as one set
+// (refused when other staged changes are pending); adaptation is the drive's MODE command.
+struct ModeCommands {
+  CLI::App* mode = nullptr;
+  CLI::App* controller = nullptr;
+  CLI::App* reference = nullptr;
+  CLI::App* start = nullptr;
+  CLI::App* stop = nullptr;
+  CLI::App* adaptation = nullptr;
+  std::string law, ref_type, adapt_what;
+  std::optional<double> amplitude_um, freq_hz, offset_um;
   void add(CLI::App& app);
   bool run(Drive& drive);
 };

@@ -9,6 +9,8 @@
 //   servoctl stream --csv FILE [--signals e,u] [--decimation 20] [--duration 1]     (stream.cpp)
 //   servoctl capture --csv FILE [--signals e,u] [--samples 1000] [--trigger now]    (capture.cpp)
 //   servoctl save | load | defaults   (load and defaults stage a set; commit applies it)
+//   servoctl mode controller off|pid|nn | start pid|nn | stop | reference TYPE [--amplitude-um A]
+//            [--freq-hz F] [--offset-um O] | adaptation freeze|resume|reset
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
 // so servoctl converts user units with the drive's own table, whatever firmware it runs.
@@ -64,6 +66,8 @@ int main(int argc, char** argv) {
   servoctl::add_telemetry_commands(app, telemetry);
   StoreCommands store_commands;
   store_commands.add(app);
+  ModeCommands mode_commands;
+  mode_commands.add(app);
   CLI11_PARSE(app, argc, argv);
   if (telemetry.stream->parsed() || telemetry.capture->parsed()) {
     const auto n = static_cast<std::uint8_t>(node);
@@ -83,7 +87,7 @@ int main(int argc, char** argv) {
   }
   Drive drive(*can, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms));
   try {
-    if (security_commands.run(drive) || store_commands.run(drive)) {
+    if (security_commands.run(drive) || store_commands.run(drive) || mode_commands.run(drive)) {
     } else if (list->parsed()) {
       std::printf("%-22s %-20s %-26s %s\n", "name", "value", "range", "default");
       for (const auto& p : drive.table()) {

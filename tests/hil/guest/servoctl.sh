@@ -52,6 +52,22 @@ cansend vcan0 601#11403CFFFFFF7F00
 wait $dump
 grep -q "581#9140023C" out/range.candump && ok "drive refuses out-of-range with code 02: $(cat out/range.candump)" || { fail "drive range check"; cat out/range.candump; }
 sc rollback > out/rb.txt 2>&1 && ok "rollback: $(cat out/rb.txt)" || { fail "rollback"; cat out/rb.txt; }
+# Modes: controller / reference are staged and committed as one set; adaptation is a MODE command.
+sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock for the modes"
+sc mode reference sine --amplitude-um 99 > out/m1.txt 2>&1; s=$?
+[ $s -eq 2 ] && grep -q "ref_amplitude: 99 is outside" out/m1.txt && ok "mode reference out of range: $(cat out/m1.txt)" || { fail "mode range exit $s"; cat out/m1.txt; }
+sc set pid_ki 3 > /dev/null 2>&1
+sc mode stop > out/m2.txt 2>&1; s=$?
+[ $s -eq 1 ] && grep -q "staged changes" out/m2.txt && ok "mode refused over staged changes: $(cat out/m2.txt)" || { fail "mode over staged exit $s"; cat out/m2.txt; }
+sc discard > /dev/null 2>&1
+sc mode stop > out/m3.txt 2>&1 && grep -q "controller off, committed as generation 4" out/m3.txt && ok "$(cat out/m3.txt)" || { fail "mode stop"; cat out/m3.txt; }
+sleep 0.2
+sc get controller | grep -q "controller = 0" && ok "stopped: controller 0" || fail "controller after stop"
+sc mode start pid > out/m4.txt 2>&1 && grep -q "generation 5" out/m4.txt && ok "$(cat out/m4.txt)" || { fail "mode start"; cat out/m4.txt; }
+sc mode adaptation freeze > out/m5.txt 2>&1 && ok "$(cat out/m5.txt)" || { fail "mode adaptation"; cat out/m5.txt; }
+sc lock > /dev/null 2>&1
+sc mode controller nn > out/m6.txt 2>&1; s=$?
+[ $s -eq 1 ] && grep -q "drive is locked" out/m6.txt && ok "mode while locked refused: $(cat out/m6.txt)" || { fail "mode while locked exit $s"; cat out/m6.txt; }
 # A replayed response: after LOCK, the recorded UNLOCK_RESPONSE finds no challenge; sent again
 # after a fresh challenge it is the wrong answer. Either way the drive stays locked.
 response=$(sed -n 's/.*response \([0-9a-f]*\),.*/\1/p' out/unlock.txt)
@@ -72,14 +88,15 @@ sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock again"
 sleep 15.5
 sc set pid_kp 0.07 > out/expired.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/expired.txt && ok "set after the unlock expired refused" || { fail "set after expiry exit $s"; cat out/expired.txt; }
-sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && ok "active set unchanged by the refused writes" || fail "active set changed"
+sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && sc get controller | grep -q "controller = 1" && ok "active set unchanged by the refused writes" || fail "active set changed"
 kill $plant
 wait $plant
 wait $fw  # exits 3 (the plant went silent) after writing its record
 ./servoctl --timeout-ms 200 get pid_kp > out/gone.txt 2>&1; s=$?
 [ $s -eq 3 ] && grep -q "no answer" out/gone.txt && ok "no drive: exit 3 with a message" || { fail "no drive exit $s"; cat out/gone.txt; }
-# The commit landed on a sample boundary: the generation column steps 1 -> 2 -> 3 (rollback).
+# Every commit landed on a sample boundary: the generation column steps 1 -> 2 -> 3 (rollback)
+# -> 4 (mode stop) -> 5 (mode start pid).
 gens=$(cut -d, -f14 out/fw.csv | tail -n +2 | uniq | tr '\n' ' ')
-[ "$gens" = "1 2 3 " ] && ok "generations in the firmware record: $gens" || fail "generations: '$gens'"
+[ "$gens" = "1 2 3 4 5 " ] && ok "generations in the firmware record: $gens" || fail "generations: '$gens'"
 echo "$failures failure(s)"
 exit $failures
