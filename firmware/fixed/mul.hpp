@@ -242,6 +242,9 @@ HDDSERVO_INLINE constexpr std::int64_t mul_round(std::int32_t a, std::int32_t b)
 
 // v >> s (floor) for a run-time s in [1, 31]: two 32-bit shifts and an OR, no 64-bit shift helper.
 HDDSERVO_INLINE constexpr std::int64_t shr_small(std::int64_t v, int s) {
+#if defined(__x86_64__) || defined(__aarch64__)
+  return v >> s;  // 64-bit hosts: the same floor shift in one instruction (the simulator's hot loop)
+#endif
   const auto lo = static_cast<std::uint32_t>(v);
   const auto hi = static_cast<std::int32_t>(v >> 32);
   const std::uint32_t rlo = (lo >> s) | (static_cast<std::uint32_t>(hi) << (32 - s));

@@ -9,22 +9,26 @@ namespace hddservo::sim {
 namespace {
 
 // phi1(a) = (1 - e^-a)/a for a >= 0: its Taylor series below 0.5 (no cancellation, no 0/0, no
-// libm call on the common path; truncation < 4e-14 relative), expm1 above.
+// libm call on the common path; truncation < 4e-14 relative), expm1 above. The series is
+// evaluated by Estrin's scheme (pairs, then t^2, t^4, t^8): 7 dependent operations instead of
+// Horner's 24, which matters because the bristle update of each substep waits for it.
 inline double phi1(double a) {
   if (a < 0.5) {
-    // sum_{k=0}^{11} (-a)^k / (k+1)!
-    double p = 1.0 / 479001600.0;
-    p = 1.0 / 39916800.0 - a * p;
-    p = 1.0 / 3628800.0 - a * p;
-    p = 1.0 / 362880.0 - a * p;
-    p = 1.0 / 40320.0 - a * p;
-    p = 1.0 / 5040.0 - a * p;
-    p = 1.0 / 720.0 - a * p;
-    p = 1.0 / 120.0 - a * p;
-    p = 1.0 / 24.0 - a * p;
-    p = 1.0 / 6.0 - a * p;
-    p = 1.0 / 2.0 - a * p;
-    return 1.0 - a * p;
+    // sum_{k=0}^{11} c_k t^k, c_k = 1/(k+1)!, t = -a
+    const double t = -a;
+    const double t2 = t * t;
+    const double t4 = t2 * t2;
+    const double t8 = t4 * t4;
+    const double q0 = 1.0 + (1.0 / 2.0) * t;
+    const double q1 = 1.0 / 6.0 + (1.0 / 24.0) * t;
+    const double q2 = 1.0 / 120.0 + (1.0 / 720.0) * t;
+    const double q3 = 1.0 / 5040.0 + (1.0 / 40320.0) * t;
+    const double q4 = 1.0 / 362880.0 + (1.0 / 3628800.0) * t;
+    const double q5 = 1.0 / 39916800.0 + (1.0 / 479001600.0) * t;
+    const double r0 = q0 + q1 * t2;
+    const double r1 = q2 + q3 * t2;
+    const double r2 = q4 + q5 * t2;
+    return (r0 + r1 * t4) + r2 * t8;
   }
   return -std::expm1(-a) / a;
 }
@@ -172,8 +176,11 @@ void Plant::build_stribeck_table() {
   return alpha;
 }
 
-double Plant::bristle_alpha(double x_um, double v_um_s) const {
-  if (!alpha_is_eq4_) return alpha_from_override(x_um, v_um_s);
+double Plant::bristle_alpha(double x_um, double v_um_s) const { return alpha_at(x_um, v_um_s); }
+
+// The hot-path form (inlined into the substep): eq. (4) from the table, or the override.
+[[gnu::always_inline]] inline double Plant::alpha_at(double x_um, double v_um_s) const {
+  if (!alpha_is_eq4_) [[unlikely]] return alpha_from_override(x_um, v_um_s);
   // Eq. (4): alpha = sigma0 / g(v), g = fc + (fs - fc) exp(-(v/dxs)^2), 1/g from the table.
   const double t = std::abs(v_um_s) * stribeck_scale_;
   if (!(t < kStribeckIntervals)) return sigma0_ / fc_;
@@ -188,7 +195,7 @@ double Plant::bristle_alpha(double x_um, double v_um_s) const {
 }
 
 double Plant::bristle_rate_per_s(double x_um, double v_um_s) const {
-  return bristle_alpha(x_um, v_um_s) * std::abs(v_um_s);
+  return alpha_at(x_um, v_um_s) * std::abs(v_um_s);
 }
 
 // dz/dt = v - alpha |v| z is, in the travelled distance s (ds = |v| dt), dz/ds = sgn(v) - alpha z:
@@ -196,7 +203,7 @@ double Plant::bristle_rate_per_s(double x_um, double v_um_s) const {
 // exact for constant alpha and stable for any S. alpha is its mean over the distance by Simpson's
 // rule in s (ends and the point where half the distance is covered; for v linear in t the speed
 // there is the RMS of the end speeds).
-inline Plant::BristleHalf Plant::bristle_along(double z, double sign, double distance_um, double alpha) {
+[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_along(double z, double sign, double distance_um, double alpha) {
   const double b = alpha * distance_um;
   const double p1 = phi1(b);
   BristleHalf out;
@@ -210,14 +217,14 @@ inline Plant::BristleHalf Plant::bristle_along(double z, double sign, double dis
 // through the substep's three velocities). A sign change inside (located on the chord) splits it
 // at the reversal: no sgn(0) anywhere (s = 0 when v = 0) and no error from the kink of |v|.
 // Also returns dz/dD at the end and dz_end/dz_begin, which the corrector uses.
-inline Plant::BristleHalf Plant::bristle_half(double z, double alpha_begin, double alpha_end, double v_begin, double v_end,
+[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_half(double z, double alpha_begin, double alpha_end, double v_begin, double v_end,
                                        double displacement_um, double duration_s, double x_um) const {
   constexpr double kInvSqrt2 = 0.70710678118654752;
   if ((v_begin > 0.0 && v_end < 0.0) || (v_begin < 0.0 && v_end > 0.0)) {
     const double a = std::abs(v_begin), b = std::abs(v_end);
-    const double alpha_rest = bristle_alpha(x_um, 0.0);
-    const double alpha_before = (alpha_begin + 4.0 * bristle_alpha(x_um, v_begin * kInvSqrt2) + alpha_rest) * (1.0 / 6.0);
-    const double alpha_after = (alpha_rest + 4.0 * bristle_alpha(x_um, v_end * kInvSqrt2) + alpha_end) * (1.0 / 6.0);
+    const double alpha_rest = alpha_at(x_um, 0.0);
+    const double alpha_before = (alpha_begin + 4.0 * alpha_at(x_um, v_begin * kInvSqrt2) + alpha_rest) * (1.0 / 6.0);
+    const double alpha_after = (alpha_rest + 4.0 * alpha_at(x_um, v_end * kInvSqrt2) + alpha_end) * (1.0 / 6.0);
     const double sign_begin = v_begin > 0.0 ? 1.0 : -1.0;
     const BristleHalf before = bristle_along(z, sign_begin, 0.5 * a * a / (a + b) * duration_s, alpha_before);
     BristleHalf after = bristle_along(before.z, -sign_begin, 0.5 * b * b / (a + b) * duration_s, alpha_after);
@@ -226,7 +233,7 @@ inline Plant::BristleHalf Plant::bristle_half(double z, double alpha_begin, doub
   }
   const double sign = displacement_um >= 0.0 ? 1.0 : -1.0;
   const double speed_mid = std::sqrt(0.5 * (v_begin * v_begin + v_end * v_end));
-  const double alpha = (alpha_begin + 4.0 * bristle_alpha(x_um, sign * speed_mid) + alpha_end) * (1.0 / 6.0);
+  const double alpha = (alpha_begin + 4.0 * alpha_at(x_um, sign * speed_mid) + alpha_end) * (1.0 / 6.0);
   return bristle_along(z, sign, std::abs(displacement_um), alpha);
 }
 
@@ -254,9 +261,9 @@ inline Plant::FrictionStep Plant::friction_substep(const Level& level, double x,
              &v_half, &v_end, &x_half);
   // 2. Bristles over the two halves, alpha linear in s between its values at the three points.
   const double x_end = x + (v + 4.0 * v_half + v_end) * (dt / 6.0);
-  const double alpha_begin = alpha_begin_valid_ ? alpha_begin_ : bristle_alpha(x, v);
-  const double alpha_half = bristle_alpha(x_half, v_half);
-  const double alpha_end = bristle_alpha(x_end, v_end);
+  const double alpha_begin = alpha_begin_valid_ ? alpha_begin_ : alpha_at(x, v);
+  const double alpha_half = alpha_at(x_half, v_half);
+  const double alpha_end = alpha_at(x_end, v_end);
   const double d1 = first_displacement(v_half, v_end);
   const double d2 = second_displacement(v_half, v_end);
   const BristleHalf first = bristle_half(z, alpha_begin, alpha_half, v, v_half, d1, h, x_half);
@@ -310,8 +317,8 @@ bool Plant::needs_fine_level(double drive_V) const {
   const double T = sample_period_s_;
   const double accel = (drive_V - friction_rest_V_ - sigma2_ * v_um_s_) * params_.rigid.inverse_mass_um_per_V_s2;
   const double v_end = v_um_s_ + accel * T;
-  const double alpha_begin = alpha_begin_valid_ ? alpha_begin_ : bristle_alpha(x_um_, v_um_s_);
-  const double alpha_end = bristle_alpha(x_um_, v_end);
+  const double alpha_begin = alpha_begin_valid_ ? alpha_begin_ : alpha_at(x_um_, v_um_s_);
+  const double alpha_end = alpha_at(x_um_, v_end);
   const double speed = std::max(std::abs(v_um_s_), std::abs(v_end));
   const bool reversal = (v_um_s_ > 0.0) != (v_end > 0.0);
   if (reversal && std::max(alpha_begin, alpha_end) * speed * T > 1e-3) return true;

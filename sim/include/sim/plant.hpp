@@ -129,6 +129,7 @@ class Plant {
   double stribeck_scale_ = 0;           // table index per um/s
   double z_bound_um_ = 0;               // fs / sigma0 (Lemma 1)
   double alpha_from_override(double x_um, double v_um_s) const;
+  inline double alpha_at(double x_um, double v_um_s) const;  // bristle_alpha, inlined in plant.cpp
 
   ContinuousModel model_;
   std::array<Level, 2> levels_;  // [0] fine, [1] coarse
