@@ -5,6 +5,9 @@ file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 if(CMAKE_CROSSCOMPILING)
   file(GLOB core_asm CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/*.S)
   list(APPEND core_sources ${core_asm})
+  # The command switch of the telemetry service compiles to an `ldr pc, [table]` jump, which
+  # scripts/check-image cannot bound (an indirect jump): plain compares instead, 8 cases.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/app/telemetry_service.cpp PROPERTIES COMPILE_OPTIONS -fno-jump-tables)
 endif()
 add_library(hddservo_core STATIC ${core_sources})
 # Includes name their module: #include "fixed/q.hpp", "control/pid.hpp", "app/servo_loop.hpp".

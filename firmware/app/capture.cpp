@@ -5,12 +5,12 @@ using protocol::CaptureState;
 using protocol::Signal;
 using protocol::Trigger;
 
-protocol::CaptureState Capture::state() const {
+protocol::CaptureState CaptureCore::state() const {
   if (pending_arm()) return CaptureState::armed;
   return static_cast<CaptureState>(state_.load(std::memory_order_acquire));
 }
 
-params::ParamStatus Capture::arm(std::uint16_t mask, std::uint16_t samples, Trigger trigger, Signal signal) {
+params::ParamStatus CaptureCore::arm(std::uint16_t mask, std::uint16_t samples, Trigger trigger, Signal signal) {
   if (mask == 0) return params::ParamStatus::malformed;
   if (mask & ~protocol::kCapturableMask) return params::ParamStatus::unknown_id;
   if (samples == 0 || samples > capacity(mask)) return params::ParamStatus::out_of_range;
@@ -35,7 +35,7 @@ params::ParamStatus Capture::arm(std::uint16_t mask, std::uint16_t samples, Trig
   return params::ParamStatus::ok;
 }
 
-params::ParamStatus Capture::begin_upload(std::uint16_t first, std::uint16_t count) {
+params::ParamStatus CaptureCore::begin_upload(std::uint16_t first, std::uint16_t count) {
   if (state() != CaptureState::done) return params::ParamStatus::wrong_state;
   if (count == 0 || std::uint32_t{first} + count > recorded()) return params::ParamStatus::out_of_range;
   upload_next_ = first;
@@ -44,7 +44,7 @@ params::ParamStatus Capture::begin_upload(std::uint16_t first, std::uint16_t cou
   return params::ParamStatus::ok;
 }
 
-bool Capture::next_frame(protocol::ValueFrame& f) const {
+bool CaptureCore::next_frame(protocol::ValueFrame& f) const {
   if (upload_left_ == 0) return false;
   f.seq = static_cast<std::uint16_t>(upload_next_);
   f.signal = slot_signal(upload_slot_);
@@ -53,7 +53,7 @@ bool Capture::next_frame(protocol::ValueFrame& f) const {
   return true;
 }
 
-void Capture::frame_sent() {
+void CaptureCore::frame_sent() {
   if (upload_left_ == 0) return;
   --upload_left_;
   if (++upload_slot_ >= active_.count) {
@@ -62,7 +62,7 @@ void Capture::frame_sent() {
   }
 }
 
-void Capture::on_sample(const TelemetrySample& s) {
+void CaptureCore::on_sample(const TelemetrySample& s) {
   if (const std::uint32_t n = arm_requests_.load(std::memory_order_acquire); n != arm_served_.load(std::memory_order_relaxed)) {
     active_ = staged_;
     have_prev_ = false;

@@ -1,9 +1,11 @@
 // Triggered capture (docs/telemetry.md): N samples of chosen signals at the full 10 kHz into a
 // RAM buffer on a trigger, uploaded afterwards as CAPTURE frames (protocol/telemetry_frames.hpp).
 //
-// The buffer is kCaptureWords 32-bit words (64 KiB): samples x signals <= 16384, e.g. 4096 samples
-// of 4 signals (0.41 s), 8192 of 2, 16384 of 1. It is the largest single object of a drive image
-// (STM32G474: 128 KiB RAM, STM32G0B1: 144 KiB); a board with less RAM instantiates it smaller.
+// The buffer is a size parameter (BasicCapture<Words>): servo-fw's (Capture) is kCaptureWords 32-bit
+// words (64 KiB): samples x signals <= 16384, e.g. 4096 samples of 4 signals (0.41 s), 8192 of 2,
+// 16384 of 1. It is the largest single object of a drive; the Cortex-M images, held to a 16 KiB RAM
+// budget, instantiate it smaller (the board's kCaptureWords, hal/servo_app.hpp, docs/telemetry.md).
+// CaptureCore is the logic over any buffer; the capacity answered to CAPTURE_ARM follows the size.
 //
 // Contexts as in telemetry.hpp: the sample interrupt calls on_sample() with the sample's words (a
 // trigger compare and at most 10 word copies); the background arms, aborts, asks for the state
@@ -21,10 +23,14 @@
 
 namespace hddservo::app {
 
-inline constexpr std::uint32_t kCaptureWords = 16384;
+inline constexpr std::uint32_t kCaptureWords = 16384;  // servo-fw's buffer (64 KiB)
 
-class Capture {
+class CaptureCore {
  public:
+  // `buffer` holds `words` words and outlives this object (BasicCapture owns both).
+  CaptureCore(std::int32_t* buffer, std::uint32_t words) : buffer_(buffer), words_(words) {}
+  CaptureCore(const CaptureCore&) = delete;  // the buffer pointer would alias the original's
+  CaptureCore& operator=(const CaptureCore&) = delete;
   // --- background ---------------------------------------------------------------------------
   void set_level(std::int32_t level_raw) { staged_.level = level_raw; }
   std::int32_t level() const { return staged_.level; }
@@ -39,9 +45,11 @@ class Capture {
   std::uint32_t recorded() const { return recorded_.load(std::memory_order_acquire); }
   std::uint32_t first_index() const { return first_index_.load(std::memory_order_acquire); }
   std::uint8_t signal_count() const { return active_.count; }
-  static constexpr std::uint32_t capacity(std::uint16_t mask) {
+  std::uint32_t words() const { return words_; }
+  std::uint32_t capacity(std::uint16_t mask) const {
     const int n = protocol::popcount16(mask);
-    return n == 0 ? 0 : kCaptureWords / static_cast<std::uint32_t>(n);
+    // The SAMPLES field of CAPTURE_ARM is 16 bits: a 64 KiB buffer of one signal holds 16384.
+    return n == 0 ? 0 : words_ / static_cast<std::uint32_t>(n);
   }
   // The word of signal slot `slot` (0 .. signal_count()-1) of captured sample `i` (state done).
   std::int32_t word(std::uint32_t i, std::uint8_t slot) const { return buffer_[i * active_.count + slot]; }
@@ -81,9 +89,27 @@ class Capture {
   std::uint32_t upload_next_ = 0;   // sample
   std::uint8_t upload_slot_ = 0;
   std::uint32_t upload_left_ = 0;   // frames
+  std::int32_t* const buffer_;
+  const std::uint32_t words_;
+};
+
+namespace detail {
+template <std::uint32_t Words>
+struct CaptureStorage {
   // Not value-initialised: only words below recorded() are ever read, and zeroing 64 KiB per
   // construction costs the fuzzer's fresh node per input.
-  std::int32_t buffer_[kCaptureWords];
+  std::int32_t storage_[Words];
 };
+}  // namespace detail
+
+// A capture with its own buffer of Words words (the storage base is constructed first).
+template <std::uint32_t Words>
+class BasicCapture : private detail::CaptureStorage<Words>, public CaptureCore {
+  static_assert(Words >= 1, "a capture buffer holds at least one word");
+ public:
+  BasicCapture() : CaptureCore(this->storage_, Words) {}
+};
+
+using Capture = BasicCapture<kCaptureWords>;  // servo-fw's
 
 }  // namespace hddservo::app

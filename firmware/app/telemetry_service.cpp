@@ -4,7 +4,13 @@ namespace hddservo::app {
 using params::ParamStatus;
 using protocol::TelemetryCommand;
 
-protocol::TelemetryResponse TelemetryService::handle(const std::uint8_t* data, std::uint8_t length) {
+void TelemetryServiceCore::on_sample() {
+  const TelemetrySample s = telemetry_sample(loop_);
+  telemetry_.on_sample(s);
+  capture_.on_sample(s);
+}
+
+protocol::TelemetryResponse TelemetryServiceCore::handle(const std::uint8_t* data, std::uint8_t length) {
   protocol::TelemetryRequest q;
   const protocol::DecodeError err = protocol::decode(data, length, q);
   protocol::TelemetryResponse r{static_cast<std::uint8_t>((length > 0 ? data[0] : 0) | protocol::kTelemetryResponseFlag),
@@ -25,7 +31,7 @@ protocol::TelemetryResponse TelemetryService::handle(const std::uint8_t* data, s
     case TelemetryCommand::capture_arm:
       r.status = capture_.arm(q.a, q.b, static_cast<protocol::Trigger>(q.trigger), static_cast<protocol::Signal>(q.signal));
       r.arg = static_cast<std::uint8_t>(protocol::popcount16(q.a));
-      r.data = Capture::capacity(q.a);
+      r.data = capture_.capacity(q.a);
       break;
     case TelemetryCommand::capture_level:
       capture_.set_level(q.level);
@@ -52,7 +58,7 @@ protocol::TelemetryResponse TelemetryService::handle(const std::uint8_t* data, s
   return r;
 }
 
-bool TelemetryService::next_frame(std::uint32_t& base, protocol::ValueFrame& f) {
+bool TelemetryServiceCore::next_frame(std::uint32_t& base, protocol::ValueFrame& f) {
   if (telemetry_.next_frame(f, loop_)) {
     base = protocol::kTelemetryBase;
     return true;
@@ -64,7 +70,7 @@ bool TelemetryService::next_frame(std::uint32_t& base, protocol::ValueFrame& f) 
   return false;
 }
 
-void TelemetryService::frame_sent(std::uint32_t base) {
+void TelemetryServiceCore::frame_sent(std::uint32_t base) {
   if (base == protocol::kTelemetryBase) {
     telemetry_.frame_sent();
   } else {

@@ -12,16 +12,17 @@
 
 namespace hddservo::app {
 
-class TelemetryService {
+// The logic, over a capture of any size; BasicTelemetryService<Words> owns the capture.
+class TelemetryServiceCore {
  public:
-  explicit TelemetryService(const ServoLoop& loop) : loop_(loop) {}
+  TelemetryServiceCore(const ServoLoop& loop, CaptureCore& capture) : loop_(loop), capture_(capture) {}
+  TelemetryServiceCore(const TelemetryServiceCore&) = delete;
+  TelemetryServiceCore& operator=(const TelemetryServiceCore&) = delete;
 
   // --- sample interrupt: right after ServoLoop::step ---------------------------------------
-  void on_sample() {
-    const TelemetrySample s = telemetry_sample(loop_);
-    telemetry_.on_sample(s);
-    capture_.on_sample(s);
-  }
+  // Out of line (telemetry_service.cpp): its frame (the 44-byte sample) is then a sibling of the
+  // step's, not added to the interrupt handler's (the images' stack budgets, docs/targets.md).
+  void on_sample();
 
   // --- background ---------------------------------------------------------------------------
   // A request whose byte 0 is in 0x30..0x3F (protocol::is_telemetry_command); every one is answered.
@@ -32,13 +33,29 @@ class TelemetryService {
   void frame_sent(std::uint32_t base);
 
   Telemetry& telemetry() { return telemetry_; }
-  Capture& capture() { return capture_; }
-  const Capture& capture() const { return capture_; }
+  CaptureCore& capture() { return capture_; }
+  const CaptureCore& capture() const { return capture_; }
 
  private:
   const ServoLoop& loop_;
   Telemetry telemetry_;
-  Capture capture_;
+  CaptureCore& capture_;
 };
+
+namespace detail {
+template <std::uint32_t Words>
+struct CaptureHolder {
+  BasicCapture<Words> capture_holder_;
+};
+}  // namespace detail
+
+// Telemetry and a capture buffer of CaptureWords words (the holder base is constructed first).
+template <std::uint32_t CaptureWords>
+class BasicTelemetryService : private detail::CaptureHolder<CaptureWords>, public TelemetryServiceCore {
+ public:
+  explicit BasicTelemetryService(const ServoLoop& loop) : TelemetryServiceCore(loop, this->capture_holder_) {}
+};
+
+using TelemetryService = BasicTelemetryService<kCaptureWords>;  // servo-fw's: 64 KiB capture
 
 }  // namespace hddservo::app

@@ -3,16 +3,19 @@
 // FIFO 0 is answered in the TX buffer (the same ParamService and frame codec servo-fw uses), a
 // COMMIT lands at the next sample interrupt, a full RX FIFO is counted and nothing in it is
 // overwritten, a response that meets a full TX FIFO is held, never dropped; security frames are
-// routed like servo-fw does (open without a lock, writes refused with one).
+// routed like servo-fw does (open without a lock, writes refused with one); telemetry and capture
+// commands (0x30-0x3F) are answered and their TELEMETRY / CAPTURE frames go out of the TX FIFO.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <initializer_list>
+#include <vector>
 #include <cstdint>
 
 #include "hal/servo_app.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
+#include "protocol/telemetry_frames.hpp"
 #include "security/device_key.hpp"
 #include "security/unlock.hpp"
 #include "security/unlock_frames.hpp"
@@ -45,15 +48,44 @@ struct IdleTimer {
   void stop() {}
 };
 
+// The real driver; with `bus` set, the fake hardware also transmits each queued frame at once
+// (records the TX element the driver wrote, moves the put index on) unless `tx_room` is 0, when
+// TXFQS says full. Off (the default), the tests set TXFQS themselves.
+struct BusFdcan : s::Fdcan {
+  BusFdcan(const s::Fdcan::Config& c, s::FdcanRegs* r, const std::uint32_t* m) : s::Fdcan(c), regs(r), ram(m) {}
+  hddservo::hal::CanSendStatus send(const CanFrame& fr) {
+    const hddservo::hal::CanSendStatus st = s::Fdcan::send(fr);
+    if (bus != nullptr && st == hddservo::hal::CanSendStatus::ok) {
+      const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
+      const std::uint32_t* e = &ram[f::kTxBufferWord + put * f::kElementWords];
+      CanFrame out = f::rx_header(e[0], e[1]);
+      for (std::uint8_t i = 0; i < out.length; ++i) out.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
+      bus->push_back(out);
+      regs->TXFQS = ((put + 1) % 3) << f::kTxfqsPutPos;
+    }
+    if (bus != nullptr) set_room();
+    return st;
+  }
+  void set_room() {
+    const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
+    regs->TXFQS = (put << f::kTxfqsPutPos) | (tx_room == 0 ? f::kTxfqsFull : 0u);
+  }
+  s::FdcanRegs* regs;
+  const std::uint32_t* ram;
+  std::vector<CanFrame>* bus = nullptr;
+  int tx_room = 1;  // 0: TXFQS shows the FIFO full, else it has room
+};
+
 // The board of the images with the FDCAN driver over fakes, the converters and timer stubbed.
 struct FdcanBoard {
   using Adc = FixedAdc;
   using Dac = RecordingDac;
-  using Can = s::Fdcan;
+  using Can = BusFdcan;
   using Timer = IdleTimer;
   static constexpr bool kWriteLockFitted = true;  // as a board with a nonce store would
+  static constexpr std::uint32_t kCaptureWords = 512;  // as the images (stm32_common/board.hpp)
   FdcanBoard(s::FdcanRegs* regs, std::uint32_t* ram, s::FdcanConfigRegs* config)
-      : can({regs, ram, config, hddservo::stm32g4::G474::kCanTiming, true}) {}
+      : can({regs, ram, config, hddservo::stm32g4::G474::kCanTiming, true}, regs, ram) {}
   Adc adc;
   Dac dac;
   Can can;
@@ -103,6 +135,36 @@ struct ServiceFixture : ::testing::Test {
       for (std::uint32_t b = 0; b < 4; ++b) word |= static_cast<std::uint32_t>(data[4 * w + b]) << (8 * b);
       e[2 + w] = word;
     }
+  }
+  void put_rx_telemetry(std::uint32_t element, const protocol::TelemetryRequest& q) {
+    std::array<std::uint8_t, 8> data{};
+    const std::uint8_t length = protocol::encode(q, data.data());
+    std::uint32_t* e = &ram[f::kRxFifo0Word + element * f::kElementWords];
+    e[0] = 0x601u << f::kStdIdPos;
+    e[1] = static_cast<std::uint32_t>(length) << f::kDlcPos;
+    for (std::uint32_t w = 0; w < 2; ++w) {
+      std::uint32_t word = 0;
+      for (std::uint32_t b = 0; b < 4; ++b) word |= static_cast<std::uint32_t>(data[4 * w + b]) << (8 * b);
+      e[2 + w] = word;
+    }
+  }
+  // One telemetry request through RX FIFO element `element` (the FIFO otherwise empty), the pass
+  // that answers it; returns the decoded answer from the bus.
+  protocol::TelemetryResponse telemetry_request(std::vector<CanFrame>& bus, std::uint32_t element, const protocol::TelemetryRequest& q) {
+    put_rx_telemetry(element, q);
+    set_rx_fifo(1, element);
+    const std::size_t before = bus.size();
+    app.service();
+    set_rx_fifo(0, (element + 1) % f::kRxElements);
+    protocol::TelemetryResponse r;
+    EXPECT_GT(bus.size(), before);
+    if (bus.size() <= before) return r;
+    const CanFrame& fr = bus[before];
+    EXPECT_EQ(fr.id, protocol::frame_id(protocol::kParamResponseBase, kNode));
+    EXPECT_EQ(protocol::decode(fr.data.data(), fr.length, r), protocol::DecodeError::none);
+    EXPECT_EQ(r.command, static_cast<std::uint8_t>(q.command) | protocol::kTelemetryResponseFlag);
+    EXPECT_EQ(r.seq, q.seq);
+    return r;
   }
   void set_rx_fifo(std::uint32_t fill, std::uint32_t get) {
     regs.RXF0S = fill | (get << f::kRxf0sGetPos) | (fill == f::kRxElements ? f::kRxf0sFull : 0u);
@@ -293,4 +355,110 @@ TEST_F(ServiceFixture, WithAWriteLockAttachedWritesAreRefusedUntilUnlocked) {
   ASSERT_EQ(hddservo::security::decode(fr.data.data(), fr.length, ack), protocol::DecodeError::none);
   EXPECT_EQ(ack.command, hddservo::security::SecurityCommand::unlock_result);
   EXPECT_NE(ack.detail, hddservo::security::UnlockResult::ok);
+}
+
+namespace {
+protocol::TelemetryRequest telemetry(protocol::TelemetryCommand c, std::uint8_t seq, std::uint16_t a = 0, std::uint16_t b = 0,
+                                     protocol::Trigger trigger = protocol::Trigger::now) {
+  protocol::TelemetryRequest q;
+  q.command = c;
+  q.seq = seq;
+  q.a = a;
+  q.b = b;
+  q.trigger = static_cast<std::uint8_t>(trigger);
+  return q;
+}
+constexpr std::uint16_t bit(protocol::Signal sig) { return static_cast<std::uint16_t>(1u << static_cast<std::uint8_t>(sig)); }
+}  // namespace
+
+TEST_F(ServiceFixture, StreamStartGivesTelemetryFramesWithConsecutiveSequenceAfterSampleInterrupts) {
+  std::vector<CanFrame> bus;
+  board.can.bus = &bus;
+  board.can.tx_room = 3;
+  board.can.set_room();
+  using protocol::Signal;
+  const protocol::TelemetryResponse r =
+      telemetry_request(bus, 0, telemetry(protocol::TelemetryCommand::stream_start, 5, bit(Signal::e) | bit(Signal::x), 1));
+  EXPECT_EQ(r.status, ParamStatus::ok);
+  EXPECT_EQ(r.arg, 3) << "k + two signals per group";
+  EXPECT_EQ(app.service_counters().telemetry_requests, 1u);
+  bus.clear();
+  app.service();
+  EXPECT_TRUE(bus.empty()) << "no sample yet, no frame";
+
+  std::vector<std::int32_t> x;
+  for (int i = 0; i < 4; ++i) {
+    board.adc.next = {static_cast<std::int16_t>(1000 * (i + 1)), false};
+    app.on_sample_interrupt();
+    x.push_back(app.loop().last().x.raw);
+  }
+  app.service();
+  EXPECT_EQ(bus.size(), 3u) << "at most kTelemetryFramesPerPass per pass";
+  // A full TX FIFO: nothing sent, the frame is kept for the next pass (no gap in the sequence).
+  board.can.tx_room = 0;
+  board.can.set_room();
+  app.service();
+  EXPECT_EQ(bus.size(), 3u);
+  EXPECT_EQ(app.service_counters().telemetry_send_retries, 1u);
+  board.can.tx_room = 3;
+  board.can.set_room();
+  for (int pass = 0; pass < 4; ++pass) app.service();
+  ASSERT_EQ(bus.size(), 12u) << "4 samples x 3 frames";
+  EXPECT_EQ(app.service_counters().telemetry_frames, 12u);
+  for (std::size_t n = 0; n < bus.size(); ++n) {
+    EXPECT_EQ(bus[n].id, protocol::frame_id(protocol::kTelemetryBase, kNode));
+    protocol::ValueFrame v;
+    ASSERT_EQ(protocol::decode(bus[n].data.data(), bus[n].length, v), protocol::DecodeError::none);
+    EXPECT_EQ(v.seq, n) << "consecutive sequence numbers";
+    const std::size_t sample = n / 3;
+    const Signal expected[] = {Signal::k, Signal::e, Signal::x};
+    EXPECT_EQ(v.signal, expected[n % 3]);
+    if (n % 3 == 0) {
+      EXPECT_EQ(v.value, static_cast<std::int32_t>(sample)) << "sample index";
+    }
+    if (n % 3 == 2) {
+      EXPECT_EQ(v.value, x[sample]) << "x of that sample";
+    }
+  }
+  EXPECT_EQ(x[0] == x[3], false) << "the samples differ (the check above could fail)";
+}
+
+TEST_F(ServiceFixture, CaptureArmedWithTriggerNowUploadsTheSamples) {
+  std::vector<CanFrame> bus;
+  board.can.bus = &bus;
+  board.can.tx_room = 3;
+  board.can.set_room();
+  using protocol::Signal;
+  using protocol::TelemetryCommand;
+  protocol::TelemetryResponse r = telemetry_request(bus, 0, telemetry(TelemetryCommand::capture_arm, 1, bit(Signal::x), 513));
+  EXPECT_EQ(r.status, ParamStatus::out_of_range) << "the board's 512-word buffer, not servo-fw's 64 KiB";
+  r = telemetry_request(bus, 1, telemetry(TelemetryCommand::capture_arm, 2, bit(Signal::x), 6));
+  EXPECT_EQ(r.status, ParamStatus::ok);
+  EXPECT_EQ(r.data, 512u) << "capacity for one signal";
+  std::vector<std::int32_t> x;
+  for (int i = 0; i < 8; ++i) {
+    board.adc.next = {static_cast<std::int16_t>(-3000 + 700 * i), false};
+    app.on_sample_interrupt();
+    x.push_back(app.loop().last().x.raw);
+  }
+  r = telemetry_request(bus, 2, telemetry(TelemetryCommand::capture_status, 3));
+  EXPECT_EQ(r.arg, static_cast<std::uint8_t>(protocol::CaptureState::done));
+  EXPECT_EQ(r.data, 6u);
+  r = telemetry_request(bus, 0, telemetry(TelemetryCommand::capture_index, 4));
+  const std::uint32_t first = r.data;
+  EXPECT_EQ(first, 0u) << "trigger now: the first sample after the arm";
+  bus.clear();
+  r = telemetry_request(bus, 1, telemetry(TelemetryCommand::capture_upload, 5, 0, 6));
+  EXPECT_EQ(r.status, ParamStatus::ok);
+  EXPECT_EQ(r.data, 6u) << "frames that follow";
+  for (int pass = 0; pass < 4; ++pass) app.service();
+  ASSERT_EQ(bus.size(), 7u) << "the answer + 6 CAPTURE frames";
+  for (std::size_t n = 1; n < bus.size(); ++n) {
+    EXPECT_EQ(bus[n].id, protocol::frame_id(protocol::kCaptureDataBase, kNode));
+    protocol::ValueFrame v;
+    ASSERT_EQ(protocol::decode(bus[n].data.data(), bus[n].length, v), protocol::DecodeError::none);
+    EXPECT_EQ(v.seq, n - 1);
+    EXPECT_EQ(v.signal, Signal::x);
+    EXPECT_EQ(v.value, x[first + n - 1]);
+  }
 }

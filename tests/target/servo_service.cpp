@@ -46,6 +46,7 @@ struct RamBoard {
   using Dac = RecordingDac;
   using Can = s::Fdcan;
   using Timer = IdleTimer;
+  static constexpr std::uint32_t kCaptureWords = 512;  // as the images (stm32_common/board.hpp)
   Adc adc;
   Dac dac;
   Can can{{&regs, message_ram, &can_config, s::FdcanTiming{}, true}};

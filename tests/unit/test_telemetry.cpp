@@ -164,7 +164,8 @@ TEST(CaptureBuffer, TriggersFireOnTheCrossingSample) {
 
 TEST(CaptureBuffer, LimitsAndStates) {
   auto cap = std::make_unique<app::Capture>();
-  EXPECT_EQ(app::Capture::capacity(1u << 1), app::kCaptureWords);
+  EXPECT_EQ(cap->capacity(1u << 1), app::kCaptureWords);
+  EXPECT_EQ(app::BasicCapture<512>{}.capacity((1u << 1) | (1u << 2)), 256u) << "follows the buffer size";
   EXPECT_EQ(cap->arm(1u << 1, 16384, protocol::Trigger::now, Signal::k), params::ParamStatus::ok);
   cap->abort();
   cap->on_sample(sample(0));

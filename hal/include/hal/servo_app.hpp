@@ -4,13 +4,16 @@
 //
 // The interrupt split of a real drive:
 //   on_sample_interrupt()  highest priority, 10 kHz: latch the ADC, run ServoLoop::step, write the
-//                          DAC. Nothing else: no CAN, no parameter work, no telemetry packing.
+//                          DAC, then (boards with telemetry) TelemetryService::on_sample(): store
+//                          the sample's words in the telemetry ring / capture buffer. Nothing
+//                          else: no CAN, no parameter work, no telemetry packing.
 //   service()              background (lowest priority or main loop): the slow work - CAN
 //                          receive/transmit, parameter and unlock requests (ParamService, the
 //                          write lock when one is attached; a COMMIT derives
 //                          the set with ServoLoop::stage() here, the step swaps it in at the next
-//                          sample boundary), HEARTBEAT at 10 Hz, FAULT when the fault flags change.
-//                          Telemetry packing from the last SampleRecord goes here too (later).
+//                          sample boundary), HEARTBEAT at 10 Hz, FAULT when the fault flags change,
+//                          the telemetry/capture commands 0x30-0x3F (TelemetryService) and the
+//                          TELEMETRY / CAPTURE frames they produce (docs/telemetry.md).
 // A fault handler calls safe_state() first: the VCM current goes to zero before anything else.
 //
 // What the two contexts share: ServoLoop's double-buffered parameters and request counters (one
@@ -23,10 +26,13 @@
 
 #include "app/param_service.hpp"
 #include "app/servo_loop.hpp"
+#include "app/telemetry_service.hpp"
 #include "control/signals.hpp"
 #include "hal/interfaces.hpp"
 #include "hal/param_can.hpp"
 #include "protocol/frames.hpp"
+#include "protocol/telemetry_frames.hpp"
+#include <type_traits>
 
 namespace hddservo::hal {
 
@@ -38,7 +44,24 @@ struct ServiceCounters {
   std::uint32_t response_retries = 0; // passes that found the TX queue still full for a response
   std::uint32_t heartbeats = 0;
   std::uint32_t faults_reported = 0;
+  std::uint32_t telemetry_requests = 0;     // telemetry/capture commands (0x30-0x3F) answered
+  std::uint32_t telemetry_frames = 0;       // TELEMETRY / CAPTURE frames the TX queue took
+  std::uint32_t telemetry_send_retries = 0; // passes that found the TX queue full for one (kept)
 };
+
+namespace detail {
+template <class B>
+constexpr std::uint32_t board_capture_words() {
+  if constexpr (requires { B::kCaptureWords; }) {
+    return B::kCaptureWords;
+  } else {
+    return 0;
+  }
+}
+struct NoTelemetry {
+  explicit NoTelemetry(const app::ServoLoop&) {}
+};
+}  // namespace detail
 
 template <Board B>
 class ServoApp {
@@ -55,6 +78,8 @@ class ServoApp {
     // the converter's code is off by one, so the fault latches.
     const std::int32_t counts = sample.over_range ? (sample.counts >= 0 ? 32767 : -32768) : sample.counts;
     board_.dac.write(loop_.step(counts));
+    // After the DAC write: the current is out before the sample's words are stored.
+    if constexpr (kTelemetryFitted) telemetry_.on_sample();
     // One writer (this interrupt): a load and a store, no read-modify-write (ARMv6-M has none
     // without masking interrupts); the background only loads.
     samples_.store(samples_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
@@ -77,7 +102,11 @@ class ServoApp {
         response_held_ = false;  // the next request on the next pass
       }
     } else if (board_.can.receive(rx)) {
-      if (is_param_request(rx, node_) || is_unlock_response(rx, node_)) {
+      if (kTelemetryFitted && is_param_request(rx, node_) && !rx.fd && rx.length > 0 &&
+          protocol::is_telemetry_command(rx.data[0])) {
+        answer_telemetry(rx);
+        response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
+      } else if (is_param_request(rx, node_) || is_unlock_response(rx, node_)) {
         ++counters_.param_requests;
         held_ = drive_request_response<kWriteLockFitted>(params_, lock_, rx, node_, now_ms_);
         response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
@@ -85,6 +114,7 @@ class ServoApp {
         ++counters_.other_frames;  // the drive takes no other frames yet
       }
     }
+    if constexpr (kTelemetryFitted) send_telemetry();
   }
 
   void safe_state() { board_.dac.write_zero(); }
@@ -94,6 +124,16 @@ class ServoApp {
   // the gate for parameter writes, commits and mode changes; null: writes open. Other boards
   // (the STM32 images today) link no session code and answer every security request "open".
   static constexpr bool kWriteLockFitted = requires { requires B::kWriteLockFitted; };
+
+  // A board that declares `static constexpr std::uint32_t kCaptureWords = N` gets telemetry and
+  // capture (app/telemetry_service.hpp) with an N-word capture buffer: the images use 512 words
+  // (2 KiB) to stay in their 16 KiB RAM budget; servo-fw's FirmwareNode has its own 64 KiB one
+  // (its Linux board declares none). Other boards link no telemetry code.
+  static constexpr std::uint32_t kCaptureWords = detail::board_capture_words<B>();
+  static constexpr bool kTelemetryFitted = kCaptureWords > 0;
+  // TELEMETRY / CAPTURE frames offered to the TX queue per service() pass: a few, so a pass stays
+  // short; the FIFO's 3 elements are the real limit (an upload is spread over passes).
+  static constexpr int kTelemetryFramesPerPass = 3;
 
   void set_write_lock(security::UnlockSession* lock)
     requires kWriteLockFitted
@@ -107,6 +147,11 @@ class ServoApp {
   app::ParamService& params() { return params_; }
   const app::ParamService& params() const { return params_; }
   std::uint32_t samples() const { return samples_.load(std::memory_order_acquire); }
+  auto& telemetry()
+    requires kTelemetryFitted
+  {
+    return telemetry_;
+  }
   const ServiceCounters& service_counters() const { return counters_; }
   std::uint64_t now_ms() const { return now_ms_; }
   B& board() { return board_; }
@@ -154,6 +199,38 @@ class ServoApp {
     }
   }
 
+  // Not inlined (here and send_telemetry): their frames are siblings of the parameter path's, not
+  // added to service()'s own frame (the M0+ image's 2 KiB stack budget, scripts/check-image).
+  // The answer goes into held_ (as a parameter response does).
+  [[gnu::noinline]] void answer_telemetry(const CanFrame& rx) {
+    ++counters_.telemetry_requests;
+    const protocol::TelemetryResponse r = telemetry_.handle(rx.data.data(), rx.length);
+    held_ = CanFrame{};
+    held_.id = protocol::frame_id(protocol::kParamResponseBase, node_);
+    held_.length = protocol::kParamFrameLength;
+    protocol::encode(r, held_.data.data());
+  }
+
+  // Pending TELEMETRY / CAPTURE frames, while the TX queue takes them; never waits. A frame the
+  // queue refuses stays pending (frame_sent() not called) and is offered first next pass.
+  [[gnu::noinline]] void send_telemetry() {
+    for (int n = 0; n < kTelemetryFramesPerPass; ++n) {
+      std::uint32_t base = 0;
+      protocol::ValueFrame v;
+      if (!telemetry_.next_frame(base, v)) return;
+      CanFrame f;
+      f.id = protocol::frame_id(base, node_);
+      f.length = protocol::kTelemetryFrameLength;
+      protocol::encode(v, f.data.data());
+      if (board_.can.send(f) != CanSendStatus::ok) {
+        ++counters_.telemetry_send_retries;
+        return;
+      }
+      ++counters_.telemetry_frames;
+      telemetry_.frame_sent(base);
+    }
+  }
+
   template <class Encode>
   void send_status(std::uint32_t base, std::uint8_t length, Encode encode) {
     CanFrame f;
@@ -167,6 +244,10 @@ class ServoApp {
   std::uint8_t node_;
   app::ServoLoop loop_;
   std::atomic<std::uint32_t> samples_{0};  // written by the sample interrupt, read by the background
+  // Its own one-writer split (telemetry.hpp, capture.hpp): on_sample() in the interrupt, the rest here.
+  using Telemetry = std::conditional_t<kTelemetryFitted, app::BasicTelemetryService<(kTelemetryFitted ? kCaptureWords : 1u)>,
+                                       detail::NoTelemetry>;
+  [[no_unique_address]] Telemetry telemetry_{loop_};
   // --- background context only ---
   app::ParamService params_{loop_, nullptr};
   security::UnlockSession* lock_ = nullptr;  // none on the MCU images yet (docs/hal.md)

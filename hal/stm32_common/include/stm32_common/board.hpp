@@ -66,6 +66,9 @@ struct ServoBoard {
   using Dac = Dac8831<SpiRegs, GpioRegs>;
   using Can = Fdcan;
   using Nv = Nvic<Chip::kNvicPrioBits>;
+  // Telemetry and capture in ServoApp with a 512-word (2 KiB) capture buffer: 512 samples of one
+  // signal, 128 of four (servo-fw's is 64 KiB; the images' RAM budget is 16 KiB, docs/telemetry.md).
+  static constexpr std::uint32_t kCaptureWords = 512;
 
   static GpioRegs* port(std::uint32_t index) { return peripheral<GpioRegs>(Chip::kGpioA + 0x400u * index); }
   // The word the DMA writes to GPIO BSRR at every update event: CONVST/CS high. In flash.
