@@ -158,15 +158,8 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
     std::fprintf(stderr, "servoctl capture: %u samples from index %u into %s; %u chunk(s) asked again, %u sample(s) missing, %llu inconsistent frame(s)\n",
                  samples, first_index, cli.csv.c_str(), retries, missing, static_cast<unsigned long long>(got.inconsistent()));
     return missing || got.inconsistent() ? 5 : 0;
-  } catch (const NoAnswer& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 3;
-  } catch (const Refused& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 2;
+  } catch (...) {
+    return exit_code_for_current_exception();
   }
 }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,23 @@ struct NoAnswer : std::runtime_error {
 struct Refused : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// servoctl's exit code for the exception being handled, its message on stderr: 3 no answer from
+// the drive, 1 refused by the drive, 2 bad input or anything else. Call from a catch (...) block.
+inline int exit_code_for_current_exception() {
+  try {
+    throw;
+  } catch (const NoAnswer& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 3;
+  } catch (const Refused& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "servoctl: %s\n", e.what());
+    return 2;
+  }
+}
 
 class Drive {
  public:

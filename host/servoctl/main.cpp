@@ -132,15 +132,8 @@ int main(int argc, char** argv) {
       Drive::ok(drive.ask({ParamCommand::mode, 0, protocol::kModeAdaptation, v, 0}), "adapt");
       std::printf("adaptation: %s\n", adapt_what.c_str());
     }
-  } catch (const NoAnswer& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 3;
-  } catch (const Refused& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 2;
+  } catch (...) {
+    return exit_code_for_current_exception();
   }
   return 0;
 }

@@ -46,12 +46,8 @@ int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t nod
     produced = s.data;
     // Frames already on their way when STOP was answered.
     link->receive_for(std::chrono::milliseconds(50), on_value, std::chrono::milliseconds(20));
-  } catch (const NoAnswer& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 3;
-  } catch (const Refused& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 1;
+  } catch (...) {
+    return exit_code_for_current_exception();
   }
   stream.finish(produced);
   try {
