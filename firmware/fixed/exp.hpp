@@ -54,9 +54,10 @@ inline constexpr std::array<std::int32_t, detail::kExpTableSize> kExp2NegTableQ3
 // round((T[i+1] - T[i]) w / 2^16) needs a 38-bit product (|T[i+1] - T[i]| < 2^22, w < 2^16);
 // with w = 256 w_h + w_l it is floor((A + floor(B / 2^8)) / 2^8), A = d w_h, B = d w_l + 2^15,
 // both 32-bit: two 32-bit multiplies, exact (ties toward +inf).
-HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24(std::int32_t y) {
-  const std::int32_t n = y >> 24;
-  if (n >= 31) return 0;  // 2^-31 < half an LSB of Q30
+// exp2_neg_q24_below31 is the part for y < 31 * 2^24 (the RBF Gaussians flush before, on |d'|),
+// exp2_neg_q24 adds the flush for y >= 31 in Q24.
+HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24_below31(std::int32_t y) {
+  const std::int32_t n = y >> 24;  // <= 30
   const auto index = static_cast<std::uint32_t>(y >> 16) & 0xFFu;
   const std::int32_t lo = kExp2NegTableQ30[index];
   const std::int32_t d = kExp2NegTableQ30[index + 1] - lo;             // (-2^22, 0]
@@ -64,6 +65,11 @@ HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24(std::int32_t y) {
   const std::int32_t b = d * static_cast<std::int32_t>(y & 0xFF) + (1 << 15);
   const std::int32_t interpolated = lo + ((a + (b >> 8)) >> 8);         // in (0, 2^30]
   return (interpolated + ((1 << n) >> 1)) >> n;                        // round(. / 2^n), n <= 30
+}
+
+HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24(std::int32_t y) {
+  if ((y >> 24) >= 31) return 0;  // 2^-31 < half an LSB of Q30
+  return exp2_neg_q24_below31(y);
 }
 
 // exp(-q); q < 0 is treated as 0 (callers pass squared distances, never negative).

@@ -124,6 +124,17 @@ if(EXISTS ${repo}/firmware/control/nn_weights.hpp AND TARGET hddservo_core)
     COMMAND ${repo}/scripts/check-image $<TARGET_FILE:nn_weights_check> ${budgets}/default.txt)
 endif()
 
+# --- the RBF Gaussians: assembly vs its C++ reference on the core --------------------------------
+if(TARGET hddservo_core)
+  hddservo_cortex_m_image(rbf_axes_check BOARD ${board}
+    SOURCES rbf_axes_check.cpp LIBS hddservo_core hddservo_cortex_m_semihosted)
+  add_test(NAME target.rbf_axes.qemu
+    COMMAND ${repo}/scripts/run-qemu --board ${board} $<TARGET_FILE:rbf_axes_check>)
+  set_tests_properties(target.rbf_axes.qemu PROPERTIES PASS_REGULAR_EXPRESSION " mismatches=0" TIMEOUT 120)
+  add_test(NAME target.rbf_axes.check
+    COMMAND ${repo}/scripts/check-image $<TARGET_FILE:rbf_axes_check> ${budgets}/default.txt)
+endif()
+
 # --- the interrupt split: ServoApp::service() in thread mode, the sample step in SysTick ----------
 if(TARGET hddservo_stm32_common AND TARGET hddservo_core)
   hddservo_cortex_m_image(servo_service BOARD ${board}
