@@ -122,6 +122,7 @@ bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixe
 }
 constexpr Real kPi = real_of(3.14159265358979323846_dec, 61);
 constexpr Real kOne = Real{std::uint64_t{1} << 31, -31};
+constexpr Real kHalf = Real{std::uint64_t{1} << 31, -32};
 constexpr Real kDacCounts = Real{32768u << 16, -16};    // 2^15
 constexpr Real kAdcVoltsPerCount = real_of(10_dec, 59) * Real{1u << 31, -46};  // 10 V / 2^15
 static_assert(kSamplePeriod_s.mant >= (std::uint64_t{1} << 31) && kSamplePeriod_s.mant < (std::uint64_t{1} << 32));
@@ -212,6 +213,26 @@ HDDSERVO_PART void derive_rbf(const ParamSet& set, control::RbfConfig& rbf, Chec
       make_axis(kSqrtLog2e * reciprocal(param_real<ParamId::rbf_width_v>(set)), 10, rbf.nv, rbf.centre_v, rbf.axis_v));
 }
 
+// The weight leakage a = T gamma sigma_w in [0, 1/2] as the decay of the weights' shared scale,
+// d = round((1 - a) 2^32), and its inverse round(2^30 / (1 - a)) (adaptive_nn.hpp). A leakage
+// below 2^-33 per sample (a time constant of 8.6e9 samples, ten days) rounds d to 2^32: none.
+void derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
+  std::int64_t a62 = 0;
+  if (!is_zero(a) && !to_integer(a, 62, std::int64_t{1} << 61, a62)) a62 = std::int64_t{1} << 61;  // checked <= 1/2 by the caller
+  const std::uint64_t one_minus_a62 = (std::uint64_t{1} << 62) - static_cast<std::uint64_t>(a62);  // in [2^61, 2^62]
+  const std::uint64_t d = (one_minus_a62 + (std::uint64_t{1} << 29)) >> 30;                         // in [2^31, 2^32]
+  if (d >= (std::uint64_t{1} << 32)) {
+    nn.weight_decay = 0;
+    nn.weight_growth = 1u << 30;
+    return;
+  }
+  nn.weight_decay = static_cast<std::uint32_t>(d);
+  // 2^30 / (1 - a) in [2^30, 2^31] (32 significant bits, as every commit-time real).
+  std::int64_t growth = 0;
+  if (!to_integer(reciprocal(normalised(one_minus_a62, -62)), 30, std::int64_t{1} << 31, growth)) growth = std::int64_t{1} << 31;
+  nn.weight_growth = static_cast<std::uint32_t>(growth);
+}
+
 // Adaptive NN law. Each leakage factor T k sigma must be below 1 (a contraction).
 HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn, Checker& check) {
   const Real T = kSamplePeriod_s;
@@ -228,28 +249,19 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
   check.require<ParamId::nn_sigma_sigma>(less(sigma_leak, kOne));
   check.require<ParamId::nn_sigma_m>(less(mass_leak, kOne));
   check.require<ParamId::nn_sigma_phi>(less(phi_leak, kOne));
-  check.require<ParamId::nn_sigma_w>(less(weight_leak, kOne));
+  // The weights' leakage is one scale shared by all of them (control/nn_weights.hpp), which
+  // halves the weights at most once per sample: T gamma sigma_w <= 1/2 (a time constant of 1.4
+  // samples and more; the other leakages only need < 1).
+  check.require<ParamId::nn_sigma_w>(!less(kHalf, weight_leak));
   check.require<ParamId::nn_k_sigma>(to_wide_gain(Tk_sigma, 70 - 28, nn.sigma_gain));
   check.require<ParamId::nn_sigma_sigma>(to_wide_gain(sigma_leak, 0, nn.sigma_leak));
   check.require<ParamId::nn_k_m>(to_wide_gain(Tk_m, 83 - 16, nn.mass_gain));
   check.require<ParamId::nn_sigma_m>(to_wide_gain(mass_leak, 0, nn.mass_leak));
   check.require<ParamId::nn_k_phi>(to_gain(Tk_phi, 59 - 14, nn.phi_gain));
   check.require<ParamId::nn_sigma_phi>(to_wide_gain(phi_leak, 0, nn.phi_leak));
-  check.require<ParamId::nn_gamma>(to_gain(Tgamma, 59 - 14, nn.weight_gain));
-  // The weight leakage multiplies the high word of W^ (Q27): coefficient c 2^32, right shift in
-  // [1, 31] (the step's 64-bit shift is two 32-bit ones). c < 1/4 keeps the full mantissa at the
-  // bottom; below 2^-33 per sample (a time constant of 8.6e9 samples) mantissa bits are dropped.
-  if (check.require<ParamId::nn_sigma_w>(to_gain(weight_leak, 32, nn.weight_leak))) {
-    auto& g = nn.weight_leak;
-    if (g.shift < 1) {
-      g.mantissa >>= (1 - g.shift);
-      g.shift = 1;
-    } else if (g.shift > 31) {
-      const int drop = g.shift - 31;
-      g.mantissa = drop > 31 ? 0 : static_cast<std::int32_t>((std::int64_t{g.mantissa} + (std::int64_t{1} << (drop - 1))) >> drop);
-      g.shift = 31;
-    }
-  }
+  // |r| (Q14) gx gv (Q14 each) -> scaled weight (2^-28 V): T gamma 2^-14.
+  check.require<ParamId::nn_gamma>(to_gain(Tgamma, -14, nn.weight_gain));
+  derive_weight_leak(weight_leak, nn);
   nn.phi_max = control::VoltsWide::from_raw(set.get<ParamId::nn_phi_max>() == 0 ? fixed::kInt64Max
                                                                                  : std::int64_t{set.get<ParamId::nn_phi_max>()} << 32);
   nn.pure_sign = set.get<ParamId::nn_boundary_layer>() == 0;

@@ -3,10 +3,10 @@
 namespace hddservo::app {
 
 std::int32_t w_hat_max_raw(const ServoLoop& loop) {
-  const auto& w = loop.nn().estimates().w_hat;
+  const auto& est = loop.nn().estimates();
   std::int64_t max_abs = 0;
-  for (const control::VoltsWide& wi : w) {
-    const std::int64_t hi = wi.raw >> 32;  // Q27
+  for (std::size_t i = 0; i < est.w_scaled.size(); ++i) {
+    const std::int64_t hi = est.w_hat(i).raw >> 32;  // Q27
     const std::int64_t a = hi < 0 ? -hi : hi;
     if (a > max_abs) max_abs = a;
   }

@@ -38,8 +38,9 @@ struct AdaptiveNnConfig {
   fixed::ScaledGain phi_gain;     // |r| (Q14)        -> phi^ (Q59): T k_phi
   fixed::WideGain phi_leak;       // T k_phi sigma_phi
   VoltsWide phi_max{fixed::kInt64Max};  // projection bound of phi^ (departure from eq. 17, docs/control.md)
-  fixed::ScaledGain weight_gain;  // |r| (Q14)        -> W^ (Q59), times S_i: T gamma
-  fixed::ScaledGain weight_leak;  // high word of W^ (Q27) -> W^ (Q59): T gamma sigma_w 2^32, shift in [1, 31]
+  fixed::ScaledGain weight_gain;  // |r| (Q14) gx gv (Q14 each) -> scaled weight V (nn_weights.hpp): T gamma 2^-14
+  std::uint32_t weight_decay = 0;  // round((1 - T gamma sigma_w) 2^32), 0 = no leakage (below 2^-33 per sample)
+  std::uint32_t weight_growth = 1u << 30;  // round(2^30 / (1 - T gamma sigma_w)), in [2^30, 2^31]
   bool pure_sign = false;         // Phi == 0
   fixed::ScaledGain inv_boundary; // r (Q14) -> r / Phi (Q30)
   Volts u_max{};                  // DAC range
@@ -50,8 +51,17 @@ struct AdaptiveNnEstimates {
   SigmaHat sigma_hat{};
   MassHat m_hat{};
   VoltsWide phi_hat{};
-  std::array<VoltsWide, kMaxNodes> w_hat{};
+  // W^_i = w_scale 2^-32 w_scaled[i] 2^-28 V (control/nn_weights.hpp): the leakage scales
+  // w_scale, shared by all weights; w_scale_inv = 1 / (w_scale 2^-32) in Q29, for the increments.
+  std::array<std::int32_t, kMaxNodes> w_scaled{};
+  std::uint32_t w_scale = 1u << 31;     // c in [1/2, 1), Q32
+  std::int32_t w_scale_inv = 1 << 30;   // 1 / c in (1, 2], Q29
+  // W^_i in Q59 (telemetry, tests, the host tools; not used by the step).
+  VoltsWide w_hat(std::size_t i) const {
+    return VoltsWide::from_raw(static_cast<std::int64_t>(fixed::smul(w_scaled[i], static_cast<std::int32_t>(w_scale >> 1))));
+  }
 };
+static_assert(kWeightFrac == 28, "w_hat(): V (c / 2) is W^ in Q59 exactly when W^ = c V 2^-28");
 
 // What one sample computed, for telemetry, replay and the twin comparison.
 struct AdaptiveNnSignals {
@@ -91,9 +101,9 @@ class AdaptiveNnController {
 
     // W^ . S and (if adapting) the weight update, in one pass over the nodes.
     const auto abs_r = static_cast<std::uint32_t>(r.raw < 0 ? -std::int64_t{r.raw} : std::int64_t{r.raw});
-    const std::int64_t ws_q53 = adapt ? weights_pass(c, abs_r) : dot_pass(c);
+    const std::int64_t ws_q27 = weights_pass(c, abs_r, adapt);
     // The bound W^ . S + phi^ in V, clamped to the Q27 range (+-16 V, far beyond any DAC).
-    const std::int32_t bound_q27 = fixed::sat32(fixed::round_shift<53 - 27>(ws_q53) + (est_.phi_hat.raw >> 32));
+    const std::int32_t bound_q27 = fixed::sat32(ws_q27 + (est_.phi_hat.raw >> 32));
 
     std::int32_t sw = 0;  // Q30
     if (c.pure_sign) {
@@ -136,97 +146,117 @@ class AdaptiveNnController {
   }
 
  private:
-  // One pass over the nx * nv nodes. Returns W^ . S in Q53 (W^ high words Q27 times Gaussians in
-  // Q29, inner sums rounded to Q24); with kAdapt also applies (18) to every weight:
-  //   W^_ij += T gamma |r| gx_i gv_j - T gamma sigma_w W^_ij
-  // Bounds: |W_hi gv29| <= 2^31 2^29, 7 terms < 2^63; inner sum Q24 < 7 2^28; outer 7 terms of
-  // gx29 * inner < 49 2^57 < 2^63. No saturation needed anywhere in the dot product.
-  // The increment: P = |r| mantissa(T gamma) < 2^62 is cut to 31 bits (P32 = P >> k, exponent
-  // kept), q_i = round(P32 gx_i / 2^30) < 2^31 per row, and the node's increment is
-  // round(q_i gv_j / 2^s) in Q59, s = shift(T gamma) + 30 - k. s in [1, 31] is the usual case;
-  // s > 31 (increments below 2^-29 V) pre-shifts q_i (the result stays within 1 LSB of Q59);
-  // s < 1 (increments above 2 V per sample, absurd gains) takes the saturating left shift.
-  // The leakage multiplies all 64 bits of W^ (high word signed, low word unsigned), so even a
-  // weight far below a DAC LSB keeps decaying like the twin's (to 1 LSB of Q59).
-  std::int64_t weights_pass(const AdaptiveNnConfig& c, std::uint32_t abs_r) {
-    const std::uint64_t p = fixed::umul(abs_r, static_cast<std::uint32_t>(c.weight_gain.mantissa));  // < 2^62
-    const auto p_hi = static_cast<std::uint32_t>(p >> 32);
-    int k = 0;  // p >> k < 2^31
-    if (p_hi != 0) {
-      k = 33 - __builtin_clz(p_hi);
-    } else if (static_cast<std::uint32_t>(p) >= (1u << 31)) {
-      k = 1;
-    }
-    const auto p32 = static_cast<std::int32_t>(k == 0 ? static_cast<std::int64_t>(p) : fixed::shr_small(static_cast<std::int64_t>(p), k));
-    const int s = c.weight_gain.shift + 30 - k;
-    if (s > 31) return update_weights(c, p32, s - 31 > 31 ? 31 : s - 31, 31);
-    if (s >= 1) [[likely]] return update_weights(c, p32, 0, s);
-    return update_weights_huge(c, p32, s);
-  }
-
-  // s in [1, 31]: nn_weights() (control/nn_weights.hpp; in assembly on the Cortex-M cores).
-  std::int64_t update_weights(const AdaptiveNnConfig& c, std::int32_t p32, int q_shift, int s) {
+  // W^ . S in Q27 (of the weights before this sample's update), and with adapt (18) for every
+  // weight, in the scaled representation of control/nn_weights.hpp:
+  //   leakage     c' = round(c d / 2^32), d = (1 - T gamma sigma_w) 2^32; n = 1 if c' < 1/2
+  //               (then c' is doubled and every V halved after its update: c stays in [1/2, 1))
+  //   1 / c'      g in Q29: predicted from the last one, g (1 / (1 - a)) 2^-n, then corrected to
+  //               the nearest LSB of 2^59 / (c >> 2) (the low word of one product): no drift
+  //   increment   T gamma |r| gx_i gv_j / c' = P gx_i gv_j 2^(n - shift) with P = |r| floor(m g),
+  //               m 2^-shift = T gamma 2^-14; P cut to 17 bits (relative 2^-16), per row
+  //               q_i = round(P17 gx_i / 2^14) (to 2^-14 of gx, the Q14 Gaussian's own step),
+  //               added as round(q_i gv_j / 2^s), one s for the sample. s > 31: increments below
+  //               1/2 LSB, none. s < 1 (over 2^30 LSB = 2 V per sample, absurd gains): saturated,
+  //               q = 2^17 - 1, s = 1.
+  // The Gaussians enter the pass in Q14 (round(g / 2^16) of the Q30 values), the dot product per
+  // node as floor(V gv / 2^16): the pass's rounding is below 2^-26 V per node.
+  std::int64_t weights_pass(const AdaptiveNnConfig& c, std::uint32_t abs_r, bool adapt) {
+    auto& est = est_;
+    auto& gv14 = gv14_;
+    auto& rows = rows_;
+    for (std::int32_t j = 0; j < c.rbf.nv; ++j) gv14[static_cast<std::size_t>(j)] = round_q30_to_q14(gv_[static_cast<std::size_t>(j)].raw);
+    for (std::int32_t i = 0; i < c.rbf.nx; ++i) rows[static_cast<std::size_t>(i)].gx = round_q30_to_q14(gx_[static_cast<std::size_t>(i)].raw);  // the dot-only path needs them too
     NnWeightFrame f;
-    f.leak_m = c.weight_leak.mantissa;
-    f.leak_s = c.weight_leak.shift;
-    f.leak_ns = 32 - f.leak_s;
-    f.leak_half = 1u << (f.leak_s - 1);
-    f.s = s;
-    f.ns = 32 - s;
-    f.inc_half = 1u << (s - 1);
+    f.rows = rows.data();
+    f.gv = gv14.data();
     f.nv = c.rbf.nv;
     f.nx = c.rbf.nx;
-    f.gv = &gv_[0].raw;
-    f.gx = &gx_[0].raw;
-    f.p32 = p32;
-    f.q_shift = q_shift;
-    return nn_weights(&est_.w_hat[0].raw, f);
-  }
-
-  // s < 1 (increments above 2 V per sample): the saturating left shift of the increment.
-  std::int64_t update_weights_huge(const AdaptiveNnConfig& c, std::int32_t p32, int s) {
-    const std::int32_t nx = c.rbf.nx;
-    const std::int32_t nv = c.rbf.nv;
-    const std::int32_t leak_m = c.weight_leak.mantissa;
-    const int leak_s = c.weight_leak.shift;
+    const std::uint32_t scale = est.w_scale;  // c of the weights the dot product reads
     std::int64_t outer = 0;
-    VoltsWide* w = est_.w_hat.data();
-    for (std::int32_t i = 0; i < nx; ++i) {
-      const std::int32_t gx = gx_[static_cast<std::size_t>(i)].raw;
-      const auto q = static_cast<std::uint32_t>(fixed::mul_round<30>(p32, gx));  // < 2^31
-      std::int64_t inner = 0;
-      const Unit* gv = gv_.data();
-      for (VoltsWide* const row_end = w + nv; w != row_end; ++w, ++gv) {
-        const std::int64_t wv = w->raw;
-        const std::int32_t g = gv->raw;
-        inner = fixed::smlal(inner, static_cast<std::int32_t>(wv >> 32), g >> 1);
-        const std::int64_t leaked = wv - fixed::round_mulhi_64x32(wv, leak_m, leak_s);  // |leak| <= |W|
-        const std::uint64_t qg = fixed::umul(q, static_cast<std::uint32_t>(g));  // < 2^61
-        w->raw = fixed::add_sat_up(leaked, fixed::shift_left_sat(static_cast<std::int64_t>(qg), -s));
+    if (!adapt) {
+      outer = nn_dot_reference(est.w_scaled.data(), f);
+    } else {
+      std::uint32_t next_scale = scale;
+      std::int32_t inv = est.w_scale_inv;
+      int halve = 0;
+      if (c.weight_decay != 0) {
+        next_scale = static_cast<std::uint32_t>((fixed::umul(scale, c.weight_decay) + (std::uint64_t{1} << 31)) >> 32);  // >= 2^30
+        auto g0 = static_cast<std::uint32_t>((fixed::umul(static_cast<std::uint32_t>(inv), c.weight_growth) + (1u << 29)) >> 30);
+        if (next_scale < (1u << 31)) {
+          halve = 1;
+          next_scale <<= 1;
+          g0 = (g0 + 1u) >> 1;
+        }
+        // 1 / c to the nearest LSB: with c30 = c' >> 2, g is round(2^59 / c30). The prediction is
+        // within 2 LSB (0.5 e + 1/2 + e's rounding, e <= 2), so c30 g - 2^59 fits 32 bits and is
+        // the low word of the product (one MULS); at most two steps of 1 LSB make it the nearest.
+        const std::uint32_t c30 = next_scale >> 2;
+        auto delta = static_cast<std::int32_t>(c30 * g0);
+        const auto half_c30 = static_cast<std::int32_t>(c30 >> 1);
+        if (delta > half_c30) {
+          --g0;
+          delta -= static_cast<std::int32_t>(c30);
+          if (delta > half_c30) --g0;
+        } else if (delta < -half_c30) {
+          ++g0;
+          delta += static_cast<std::int32_t>(c30);
+          if (delta < -half_c30) ++g0;
+        }
+        inv = static_cast<std::int32_t>(g0);
+        est.w_scale = next_scale;
+        est.w_scale_inv = inv;
       }
-      const auto inner_q24 = static_cast<std::int32_t>(fixed::round_shift<32>(inner));
-      outer = fixed::smlal(outer, gx >> 1, inner_q24);
+      prepare_increments(c, abs_r, static_cast<std::uint32_t>(inv), halve, f.nx, rows.data());
+      f.halve = halve;
+      outer = nn_weights(est.w_scaled.data(), f);
     }
-    return outer;
+    // sum V gx gv 2^-16 (units 2^-40 V of c V) times c = scale 2^-32: floor(outer (scale / 2)
+    // 2^-32) is in 2^-39 V, rounded to Q27.
+    return fixed::round_shift<39 - 27>(fixed::mulhi_64x32(outer, static_cast<std::int32_t>(scale >> 1)));
   }
 
-  // W^ . S only (adaptation frozen).
-  std::int64_t dot_pass(const AdaptiveNnConfig& c) const {
-    std::int64_t outer = 0;
-    const VoltsWide* w = est_.w_hat.data();
-    for (std::int32_t i = 0; i < c.rbf.nx; ++i) {
-      std::int64_t inner = 0;
-      for (std::int32_t j = 0; j < c.rbf.nv; ++j, ++w)
-        inner = fixed::smlal(inner, static_cast<std::int32_t>(w->raw >> 32), gv_[static_cast<std::size_t>(j)].raw >> 1);
-      outer = fixed::smlal(outer, gx_[static_cast<std::size_t>(i)].raw >> 1, static_cast<std::int32_t>(fixed::round_shift<32>(inner)));
+  static std::int32_t round_q30_to_q14(std::int32_t g30) { return (g30 + (1 << 15)) >> 16; }
+
+  // The per-row increment mantissas and shifts (see weights_pass).
+  static void prepare_increments(const AdaptiveNnConfig& c, std::uint32_t abs_r, std::uint32_t inv_q29, int halve,
+                                 std::int32_t nx, NnWeightRow* rows) {
+    using fixed::bit_length;  // (P's bit length)
+    // m g / 2^29 < 2^31 2^30 / 2^29 = 2^32; P = |r| that < 2^63.
+    const auto m_g = static_cast<std::uint32_t>(fixed::umul(static_cast<std::uint32_t>(c.weight_gain.mantissa), inv_q29) >> 29);
+    const std::uint64_t p = fixed::umul(abs_r, m_g);
+    const auto p_hi = static_cast<std::uint32_t>(p >> 32);
+    const int bits = p_hi != 0 ? 32 + bit_length(p_hi) : bit_length(static_cast<std::uint32_t>(p));
+    const int k = bits > 17 ? bits - 17 : 0;
+    auto p17 = static_cast<std::uint32_t>(k >= 32 ? p_hi >> (k - 32) : (k == 0 ? static_cast<std::uint32_t>(p) : static_cast<std::uint32_t>(fixed::shr_small(static_cast<std::int64_t>(p), k))));
+    // q_i = round(P17 gx_i / 2^14) <= P17 < 2^17: the increment is q_i gv_j 2^(k + n + 14 - shift).
+    int shift = c.weight_gain.shift - halve - k - 14;
+    std::uint32_t q_max = (1u << 17) - 1;
+    if (shift > 31 || p17 == 0) {  // below 1/2 LSB: none
+      shift = 1;
+      p17 = 0;
+      q_max = 0;
+    } else if (shift < 1) {  // above 2^30 LSB per sample: saturated
+      shift = 1;
+      p17 = 0;
     }
-    return outer;
+    const std::uint32_t half = 1u << (shift - 1);
+    for (std::int32_t i = 0; i < nx; ++i) {
+      NnWeightRow& row = rows[i];
+      const auto gx = static_cast<std::uint32_t>(row.gx);
+      const std::uint32_t q = p17 != 0 ? (p17 * gx + (1u << 13)) >> 14 : (gx != 0 ? q_max : 0u);
+      row.q = static_cast<std::int32_t>(q);
+      row.half = half;
+      row.s = shift;
+    }
   }
 
   AdaptiveNnEstimates est_{};
   AdaptiveNnSignals sig_{};
   RbfAxisOutputs gx_{};
   RbfAxisOutputs gv_{};
+  // The pass's per-sample inputs (members rather than locals: the step's stack stays small).
+  std::array<std::int32_t, kMaxNodesPerAxis> gv14_{};
+  std::array<NnWeightRow, kMaxNodesPerAxis> rows_{};
 };
 
 }  // namespace hddservo::control

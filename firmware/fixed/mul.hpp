@@ -296,6 +296,35 @@ HDDSERVO_INLINE constexpr std::int32_t sat32(std::int64_t v) {
   return static_cast<std::int32_t>(v);
 }
 
+// The number of significant bits of x (0 for 0): 32 - clz(x). ARMv6-M has no CLZ (GCC calls
+// libgcc's __clzsi2): a five-step binary search there instead.
+HDDSERVO_INLINE constexpr int bit_length(std::uint32_t x) {
+#if defined(__ARM_ARCH_6M__)
+  int n = 0;
+  if (x >= (1u << 16)) { x >>= 16; n += 16; }
+  if (x >= (1u << 8)) { x >>= 8; n += 8; }
+  if (x >= (1u << 4)) { x >>= 4; n += 4; }
+  if (x >= (1u << 2)) { x >>= 2; n += 2; }
+  if (x >= (1u << 1)) { x >>= 1; n += 1; }
+  return n + static_cast<int>(x);
+#else
+  return x == 0 ? 0 : 32 - __builtin_clz(x);
+#endif
+}
+// The same for x < 2^16 (one step less on ARMv6-M).
+HDDSERVO_INLINE constexpr int bit_length16(std::uint32_t x) {
+#if defined(__ARM_ARCH_6M__)
+  int n = 0;
+  if (x >= (1u << 8)) { x >>= 8; n += 8; }
+  if (x >= (1u << 4)) { x >>= 4; n += 4; }
+  if (x >= (1u << 2)) { x >>= 2; n += 2; }
+  if (x >= (1u << 1)) { x >>= 1; n += 1; }
+  return n + static_cast<int>(x);
+#else
+  return bit_length(x);
+#endif
+}
+
 // --- coefficients formed at commit (ScaledGain: mantissa in [2^30, 2^31) or 0, any shift) -----
 
 // round(v * c) for a 32-bit v: exactly ScaledGain::apply(v) (same value, same saturation), with

@@ -54,7 +54,7 @@ ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int3
     const app::SampleRecord& s = loop->last();
     const auto& est = loop->nn().estimates();
     double w2 = 0;
-    for (int n = 0; n < nodes; ++n) w2 += std::pow(std::ldexp(static_cast<double>(est.w_hat[static_cast<std::size_t>(n)].raw), -59), 2);
+    for (int n = 0; n < nodes; ++n) w2 += std::pow(std::ldexp(static_cast<double>(est.w_hat(static_cast<std::size_t>(n)).raw), -59), 2);
     const double e_um = std::ldexp(s.e.raw, -24);
     sum_e2 += e_um * e_um;
     if (s.adc_counts >= 32767 || s.adc_counts <= -32768) ++result.over_range_samples;

@@ -69,7 +69,8 @@ inline std::size_t dump_line(char* out, std::uint32_t k, const hddservo::app::Se
   hex("m", static_cast<std::uint64_t>(est.m_hat.raw), 16);
   hex("phi", static_cast<std::uint64_t>(est.phi_hat.raw), 16);
   std::uint64_t wsum = 0;  // all weights folded into one word
-  for (const auto& w : est.w_hat) wsum = (wsum ^ static_cast<std::uint64_t>(w.raw)) * 0x100000001B3ull;
+  for (const std::int32_t w : est.w_scaled) wsum = (wsum ^ static_cast<std::uint32_t>(w)) * 0x100000001B3ull;
+  wsum = (wsum ^ est.w_scale) * 0x100000001B3ull;
   hex("w", wsum, 16);
   out[n - 1] = '\n';
   out[n] = '\0';

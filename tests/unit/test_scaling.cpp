@@ -51,7 +51,7 @@ TEST(Scaling, EverySignalKeepsFourfoldHeadroomInThePaperScenarios) {
           sig.see(std::ldexp(static_cast<double>(est.sigma_hat.raw), -70));
           m.see(std::ldexp(static_cast<double>(est.m_hat.raw), -83));
           phi.see(std::ldexp(static_cast<double>(est.phi_hat.raw), -59));
-          for (const auto& wi : est.w_hat) w.see(std::ldexp(static_cast<double>(wi.raw), -59));
+          for (std::size_t n = 0; n < est.w_scaled.size(); ++n) w.see(std::ldexp(static_cast<double>(est.w_hat(n).raw), -59));
         } else {
           u.see(std::ldexp(loop.pid().signals().u_unsaturated.raw, -27));
         }

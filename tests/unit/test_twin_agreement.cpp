@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct Agreement {
   double fraction_within_1lsb = 0;
   double worst_estimate_rel_error = 0;
   std::string worst_estimate;
+  double worst_weight_rel_error = 0;      // relative to the peak of max_i |W^_i|
+  double worst_weight_own_rel_error = 0;  // relative to each weight's own peak (reported)
+  double worst_weight_abs_error_V = 0;
   double rms_error_um = 0;
 };
 
@@ -66,7 +70,7 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
       fx[1].push_back(real(e.m_hat));     tw[1].push_back(w.m_hat);
       fx[2].push_back(real(e.phi_hat));   tw[2].push_back(w.phi_hat);
       for (int n = 0; n < nodes; ++n) {
-        fx[3 + n].push_back(real(e.w_hat[static_cast<std::size_t>(n)]));
+        fx[3 + n].push_back(real(e.w_hat(static_cast<std::size_t>(n))));
         tw[3 + n].push_back(w.w_hat[static_cast<std::size_t>(n)]);
       }
     }
@@ -77,16 +81,28 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
   a.fraction_within_1lsb = static_cast<double>(within) / samples;
   a.rms_error_um = std::sqrt(sum_e2 / samples);
   if (controller == 2) {
+    // sigma^, m^, phi^ relative to their own peaks; W^ is one estimate, a vector: every component's
+    // error relative to the peak of max_i |W^_i| (the 32-bit weights resolve ~1e-8 V, so a weight
+    // that never exceeds 1e-6 V is not resolved to 1% of itself, and does not need to be: it is
+    // 1e-2 DAC LSB). The component-wise figure is reported, not asserted.
+    double w_peak = 0;
+    for (std::size_t i = 3; i < tw.size(); ++i)
+      for (double v : tw[i]) w_peak = std::max(w_peak, std::abs(v));
     for (std::size_t i = 0; i < fx.size(); ++i) {
       double peak = 0;
       for (double v : tw[i]) peak = std::max(peak, std::abs(v));
       double worst = 0;
       for (int k = settle_from; k < samples; ++k) worst = std::max(worst, std::abs(fx[i][static_cast<std::size_t>(k)] - tw[i][static_cast<std::size_t>(k)]));
-      const double rel = peak > 0 ? worst / peak : worst;
+      const double own = peak > 0 ? worst / peak : worst;
+      const double rel = i < 3 ? own : (w_peak > 0 ? worst / w_peak : worst);
+      if (i >= 3) a.worst_weight_own_rel_error = std::max(a.worst_weight_own_rel_error, own);
+      if (i >= 3) a.worst_weight_abs_error_V = std::max(a.worst_weight_abs_error_V, worst);
+      if (std::getenv("TWIN_DIAG")) std::printf("  estimate %zu: peak %.3e, worst error %.3e (%.2e of its own peak)\n", i, peak, worst, own);
       if (rel >= a.worst_estimate_rel_error) {
         a.worst_estimate_rel_error = rel;
         a.worst_estimate = i == 0 ? "sigma_hat" : i == 1 ? "m_hat" : i == 2 ? "phi_hat" : "W_hat[" + std::to_string(i - 3) + "]";
       }
+      if (i >= 3) a.worst_weight_rel_error = std::max(a.worst_weight_rel_error, rel);
       EXPECT_GT(peak, 0.0) << "estimate " << i << " never moved: adaptation stalled";
     }
   }
@@ -100,11 +116,18 @@ TEST_P(TwinAgreement, CommandWithinOneDacLsbAndEstimatesWithinOnePercent) {
   const Agreement a = run(controller, scenario, 1.5);
   RecordProperty("fraction_within_1lsb", std::to_string(a.fraction_within_1lsb));
   RecordProperty("worst_estimate_rel_error", std::to_string(a.worst_estimate_rel_error));
-  std::printf("controller %d %-8s: %.5f%% of samples within 1 DAC LSB, worst estimate %s %.2e, rms e %.4f um\n",
+  std::printf("controller %d %-8s: %.5f%% of samples within 1 DAC LSB, worst estimate %s %.2e, rms e %.4f um",
               controller, std::string(params::scenario_info(scenario).name).c_str(), 100 * a.fraction_within_1lsb,
               a.worst_estimate.c_str(), a.worst_estimate_rel_error, a.rms_error_um);
+  if (controller == 2)
+    std::printf("; W^ worst %.2e of max|W^|, %.2e V, %.2e of its own peak", a.worst_weight_rel_error, a.worst_weight_abs_error_V,
+                a.worst_weight_own_rel_error);
+  std::printf("\n");
   EXPECT_GE(a.fraction_within_1lsb, 0.999);
   EXPECT_LE(a.worst_estimate_rel_error, 0.01) << a.worst_estimate;
+  // The weights' quantisation (Q14 Gaussians, 2^-28 V) gives ~2e-5 here: a tenth of a percent
+  // catches a broken leakage scale or increment long before the 1% bound.
+  EXPECT_LE(a.worst_weight_rel_error, 1e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -20,7 +20,7 @@ FirmwareSample firmware_sample(const app::ServoLoop& loop, std::int32_t nodes) {
   f.phi_hat = std::ldexp(static_cast<double>(e.phi_hat.raw), -59);
   double w2 = 0;
   for (std::int32_t n = 0; n < nodes; ++n) {
-    const double w = std::ldexp(static_cast<double>(e.w_hat[static_cast<std::size_t>(n)].raw), -59);
+    const double w = std::ldexp(static_cast<double>(e.w_hat(static_cast<std::size_t>(n)).raw), -59);
     w2 += w * w;
   }
   f.w_hat_norm = std::sqrt(w2);
