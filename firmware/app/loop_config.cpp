@@ -166,6 +166,7 @@ HDDSERVO_PART void derive_reference(const ParamSet& set, control::ReferenceConfi
   ref.type = static_cast<control::ReferenceType>(set.get<ParamId::ref_type>());
   ref.amplitude = control::Position_um::from_raw(set.get<ParamId::ref_amplitude>());
   ref.offset = control::Position_um::from_raw(set.get<ParamId::ref_offset>());
+  ref.square_high = ref.offset + ref.amplitude;
   ref.phase_step = control::phase_step_from_freq(set.get<ParamId::ref_freq>());
   const Real omega = kPi * param_real<ParamId::ref_freq>(set);                  // pi f, rad/s
   const Real amplitude = param_real<ParamId::ref_amplitude>(set);

@@ -41,6 +41,7 @@ void ServoLoop::take_pending_commit() {
   }
   if (after.reference.type != before.reference.type) reference_.reset();
   active_ = next;
+  config_ = &after;
   generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   pending_.store(false, std::memory_order_release);
 }
@@ -55,7 +56,7 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
     clear_served_ = n;
     faults_ = kFaultNone;
   }
-  const LoopConfig& c = configs_[active_];
+  const LoopConfig& c = *config_;
 
   // A count at either rail means the LDV left the ADC range: saturate and latch the fault.
   std::int32_t counts = adc_counts;
@@ -63,27 +64,24 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
     faults_ |= kFaultAdcOverRange;
     counts = counts > 0 ? 32767 : -32768;
   }
-  const control::Position_um x = control::Position_um::from_raw_sat(fixed::apply32(c.io.adc_to_position, counts));
-  if (!started_) {
-    velocity_.reset(x);
+  // The controller input is built in place (no ReferenceSample or ControlInput copies).
+  control::ControlInput in;
+  in.x = control::Position_um::from_raw_sat(fixed::apply32(c.io.adc_to_position, counts));
+  if (!started_) [[unlikely]] {
+    velocity_.reset(in.x);
     started_ = true;
   }
-  const control::Velocity_um_s v = velocity_.update(x, c.velocity);
-  const control::ReferenceSample ref = reference_.next(c.reference);
-  const control::ControlInput in{x, v, ref.x_d, ref.dx_d, ref.ddx_d};
+  in.v = velocity_.update(in.x, c.velocity);
+  reference_.next(c.reference, in.x_d, in.dx_d, in.ddx_d);
 
   control::Volts u{};
   control::Velocity_um_s r{};
-  switch (c.mode) {
-    case ControllerMode::off:
-      break;
-    case ControllerMode::pid:
-      u = pid_.step(in, c.pid);
-      break;
-    case ControllerMode::adaptive_nn:
-      u = nn_.step(in, c.nn, adapt_.load(std::memory_order_acquire));
-      r = nn_.signals().r;
-      break;
+  const ControllerMode mode = c.mode;
+  if (mode == ControllerMode::pid) {
+    u = pid_.step(in, c.pid);
+  } else if (mode == ControllerMode::adaptive_nn) {
+    u = nn_.step(in, c.nn, adapt_.load(std::memory_order_acquire));
+    r = nn_.signals().r;
   }
   const std::int16_t dac = fixed::saturate_to_int16(fixed::apply32(c.io.volts_to_dac, u.raw));
 
@@ -91,14 +89,16 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   rec.index = index_;
   rec.generation = generation_.load(std::memory_order_relaxed);
   rec.adc_counts = adc_counts;
-  rec.x = x;
-  rec.v = v;
-  rec.ref = ref;
-  rec.e = x - ref.x_d;
+  rec.x = in.x;
+  rec.v = in.v;
+  rec.ref.x_d = in.x_d;
+  rec.ref.dx_d = in.dx_d;
+  rec.ref.ddx_d = in.ddx_d;
+  rec.e = in.x - in.x_d;
   rec.r = r;
   rec.u = u;
   rec.dac_counts = dac;
-  rec.mode = c.mode;
+  rec.mode = mode;
   rec.faults = faults_;
   ++index_;
   return dac;

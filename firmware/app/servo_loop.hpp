@@ -72,7 +72,7 @@ class ServoLoop {
   const SampleRecord& last() const { return last_; }
   const control::AdaptiveNnController& nn() const { return nn_; }
   const control::PidController& pid() const { return pid_; }
-  const LoopConfig& active_config() const { return configs_[active_]; }
+  const LoopConfig& active_config() const { return *config_; }
 
  private:
   void take_pending_commit();
@@ -80,6 +80,7 @@ class ServoLoop {
   LoopConfig configs_[2]{};
   params::ParamSet params_[2]{};
   std::uint8_t active_ = 0;  // written by step() only, read by stage() only when nothing is pending
+  const LoopConfig* config_ = &configs_[0];  // &configs_[active_], kept with it (one load in step())
   std::atomic<bool> pending_{false};
   std::atomic<std::uint32_t> generation_{0};
   std::atomic<bool> adapt_{true};

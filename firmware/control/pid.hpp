@@ -39,7 +39,7 @@ class PidController {
   VoltsWide integrator() const { return integrator_; }
   const PidSignals& signals() const { return sig_; }
 
-  Volts step(const ControlInput& in, const PidConfig& c) {
+  HDDSERVO_INLINE Volts step(const ControlInput& in, const PidConfig& c) {
     using fixed::mul_round;
     const Position_um e = in.x - in.x_d;
     const Velocity_um_s de = in.v - in.dx_d;
@@ -47,20 +47,26 @@ class PidController {
     std::int64_t sum_q27 = mul_round<28 + 24 - 27>(c.kp.raw, e.raw);
     sum_q27 += integrator_.raw >> 32;
     sum_q27 += mul_round<38 + 14 - 27>(c.kd.raw, de.raw);
-    const Volts u_unsat = Volts::from_raw_sat(-sum_q27);
-    const Volts u = fixed::clamp(u_unsat, -c.u_max, c.u_max);
+    const std::int32_t u_unsat = fixed::saturate_to_int32(-sum_q27);
+    const std::int32_t u_max = c.u_max.raw;  // >= 0: -u_max does not overflow
+    const std::int32_t u = u_unsat > u_max ? u_max : (u_unsat < -u_max ? -u_max : u_unsat);
 
     // Conditional integration: u = -(... + I), so a positive increment lowers u.
     const std::int64_t increment = fixed::apply32(c.integral_gain, e.raw);
     const bool pushes_up = increment < 0;
-    const bool held = (u_unsat > c.u_max && pushes_up) || (u_unsat < -c.u_max && !pushes_up && increment != 0);
+    const bool held = (u_unsat > u_max && pushes_up) || (u_unsat < -u_max && !pushes_up && increment != 0);
     if (!held) {
       const std::int64_t next = fixed::add_sat_fast(integrator_.raw, increment);
       const std::int64_t limit = c.integrator_limit.raw;
       integrator_.raw = next > limit ? limit : (next < -limit ? -limit : next);
     }
-    sig_ = PidSignals{e, de, u_unsat, u, held};
-    return u;
+    // Field by field: a PidSignals temporary is copied with memcpy on ARMv6-M.
+    sig_.e = e;
+    sig_.de = de;
+    sig_.u_unsaturated = Volts::from_raw(u_unsat);
+    sig_.u = Volts::from_raw(u);
+    sig_.integrator_held = held;
+    return Volts::from_raw(u);
   }
 
  private:

@@ -32,6 +32,7 @@ struct ReferenceConfig {
   std::uint32_t phase_step = 0;   // (f/2) T 2^32, rounded
   Velocity_um_s velocity_amplitude{};  // A pi f
   Q32<0> accel_amplitude{};       // A (pi f)^2 in um/s^2 (integer: it reaches 1e9)
+  Position_um square_high{};      // offset + A, saturated (formed at commit)
 };
 
 struct ReferenceSample {
@@ -46,28 +47,30 @@ class ReferenceGenerator {
   std::uint32_t phase() const { return phase_; }
 
   // The reference at the current sample, then advance one period.
-  ReferenceSample next(const ReferenceConfig& c) {
+  HDDSERVO_INLINE ReferenceSample next(const ReferenceConfig& c) {
     ReferenceSample s{};
-    switch (c.type) {
-      case ReferenceType::constant:
-        s.x_d = c.offset;
-        break;
-      case ReferenceType::sine: {
-        // No saturation needed, by the ranges checked at commit: |offset| + A <= 100 um < 128 um;
-        // |A pi f| <= INT32_MAX (Q14) and |A (pi f)^2| < 2^29 (Q0), times |sin|, |cos| <= 1.
-        const Unit sin_v = fixed::sin_turns(phase_);
-        const Unit cos_v = fixed::cos_turns(phase_);
-        s.x_d = Position_um::from_raw(c.offset.raw + static_cast<std::int32_t>(fixed::mul_round<30>(c.amplitude.raw, sin_v.raw)));
-        s.dx_d = Velocity_um_s::from_raw(static_cast<std::int32_t>(fixed::mul_round<30>(c.velocity_amplitude.raw, cos_v.raw)));
-        s.ddx_d = Accel_um_s2::from_raw(-static_cast<std::int32_t>(fixed::mul_round<28>(c.accel_amplitude.raw, sin_v.raw)));
-        break;
-      }
-      case ReferenceType::square:
-        s.x_d = phase_ < 0x80000000u ? c.offset + c.amplitude : c.offset;
-        break;
-    }
-    phase_ += c.phase_step;
+    next(c, s.x_d, s.dx_d, s.ddx_d);
     return s;
+  }
+
+  // The same, into the caller's variables (ServoLoop writes the controller input directly).
+  HDDSERVO_INLINE void next(const ReferenceConfig& c, Position_um& x_d, Velocity_um_s& dx_d, Accel_um_s2& ddx_d) {
+    const std::uint32_t phase = phase_;
+    phase_ = phase + c.phase_step;
+    dx_d = {};
+    ddx_d = {};
+    if (c.type == ReferenceType::sine) {
+      // No saturation needed, by the ranges checked at commit: |offset| + A <= 100 um < 128 um;
+      // |A pi f| <= INT32_MAX (Q14) and |A (pi f)^2| < 2^29 (Q0), times |sin|, |cos| <= 1.
+      const fixed::SinCos sc = fixed::sincos_turns(phase);
+      x_d = Position_um::from_raw(c.offset.raw + static_cast<std::int32_t>(fixed::mul_round<30>(c.amplitude.raw, sc.sin.raw)));
+      dx_d = Velocity_um_s::from_raw(static_cast<std::int32_t>(fixed::mul_round<30>(c.velocity_amplitude.raw, sc.cos.raw)));
+      ddx_d = Accel_um_s2::from_raw(-static_cast<std::int32_t>(fixed::mul_round<28>(c.accel_amplitude.raw, sc.sin.raw)));
+    } else if (c.type == ReferenceType::square && phase < 0x80000000u) {
+      x_d = c.square_high;
+    } else {
+      x_d = c.offset;  // constant, the low half of the square wave (and any other type: none)
+    }
   }
 
  private:

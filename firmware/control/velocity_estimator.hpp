@@ -17,7 +17,7 @@ namespace hddservo::control {
 
 struct VelocityConfig {
   Unit filter_gain{};  // a in Q30
-  Unit filter_pole{};  // 1 - a in Q30 (formed at commit with a)
+  Unit filter_pole{};  // 1 - a in Q30, formed at commit as 2^30 - filter_gain exactly (update() relies on it)
 };
 
 class VelocityEstimator {
@@ -28,18 +28,41 @@ class VelocityEstimator {
     v_ = {};
   }
 
-  Velocity_um_s update(Position_um x, const VelocityConfig& c) {
-    // (x - x_prev) / T in um/s, Q24 -> Q14: times 10^4 / 2^10 = 625 / 2^6. A difference beyond
-    // +-2^31 (Q24) saturates the Q14 result either way, so it is clamped to 32 bits first and the
-    // product is a 32x32 one.
-    const std::int32_t dx_q24 = fixed::sat32(std::int64_t{x.raw} - last_x_.raw);
-    const Velocity_um_s difference = Velocity_um_s::from_raw(fixed::sat32(fixed::mul_round<6>(dx_q24, 625)));
+  HDDSERVO_INLINE Velocity_um_s update(Position_um x, const VelocityConfig& c) {
+    const Velocity_um_s difference = Velocity_um_s::from_raw(difference_q14(x.raw, last_x_.raw));
     last_x_ = x;
     // v + a (d - v) = ((1 - a) v + a d), one rounding: a convex combination of two int32 values,
     // |sum| <= 2^31 * 2^30, so it neither overflows nor leaves the int32 range.
+#if defined(__ARM_ARCH_6M__)
+    // With 1 - a = 2^30 - a exactly (derive_velocity forms the pole so) the sum is
+    // 2^30 v + a (d - v), and round((2^30 v + X) / 2^30) = v + round(X / 2^30): one product
+    // instead of two whenever d - v fits 32 bits (17 instructions each on ARMv6-M).
+    std::int32_t dv = 0;
+    if (!__builtin_sub_overflow(difference.raw, v_.raw, &dv)) [[likely]] {
+      v_ = Velocity_um_s::from_raw(v_.raw + static_cast<std::int32_t>(fixed::round_shift<30>(fixed::smul(dv, c.filter_gain.raw))));
+      return v_;
+    }
+#endif
     const std::int64_t blend = fixed::smul(v_.raw, c.filter_pole.raw) + fixed::smul(difference.raw, c.filter_gain.raw);
     v_ = Velocity_um_s::from_raw(static_cast<std::int32_t>(fixed::round_shift<30>(blend)));
     return v_;
+  }
+
+  // sat32(round((x - x_prev) 10^4 / 2^10)): (x - x_prev) / T in um/s, Q24 -> Q14, times
+  // 625 / 2^6. The result saturates exactly when the difference D lies outside
+  // [-kDiffLimit, kDiffLimit] (625 D + 32 >= 2^37 from D = kDiffLimit + 1 on, and the same on
+  // the negative side), which also covers differences beyond int32. Inside, with D = 64 q + r
+  // (0 <= r < 64): floor((625 D + 32) / 64) = 625 q + floor((625 r + 32) / 64), formed modulo
+  // 2^32 (the value fits int32): two 32-bit multiplies, no 64-bit product.
+  static constexpr std::int32_t kDiffLimit = 219902325;
+  HDDSERVO_INLINE static constexpr std::int32_t difference_q14(std::int32_t x, std::int32_t x_prev) {
+    std::int32_t d = 0;
+    if (__builtin_sub_overflow(x, x_prev, &d)) [[unlikely]] return x > x_prev ? fixed::kInt32Max : fixed::kInt32Min;
+    if (d > kDiffLimit) return fixed::kInt32Max;
+    if (d < -kDiffLimit) return fixed::kInt32Min;
+    const auto q = static_cast<std::uint32_t>(d >> 6);
+    const auto r = static_cast<std::uint32_t>(d) & 63u;
+    return static_cast<std::int32_t>(625u * q + ((625u * r + 32u) >> 6));
   }
 
   Velocity_um_s value() const { return v_; }

@@ -22,12 +22,6 @@
 
 #include "fixed/q.hpp"
 
-#if defined(__GNUC__)
-#define HDDSERVO_INLINE [[gnu::always_inline]] inline
-#else
-#define HDDSERVO_INLINE inline
-#endif
-
 
 namespace hddservo::fixed {
 
@@ -252,9 +246,21 @@ HDDSERVO_INLINE constexpr std::int64_t shr_small(std::int64_t v, int s) {
   return static_cast<std::int64_t>((static_cast<std::uint64_t>(static_cast<std::uint32_t>(rhi)) << 32) | rlo);
 }
 
-// floor((v + 2^(s-1)) / 2^s), s in [1, 31]; v + 2^30 must not overflow.
+// floor((v + 2^(s-1)) / 2^s), s in [1, 31]; v + 2^30 must not overflow. The half is formed with
+// a 32-bit shift (a 64-bit one by a run-time amount is a libgcc call on ARMv6-M).
 HDDSERVO_INLINE constexpr std::int64_t round_shr_small(std::int64_t v, int s) {
-  return shr_small(v + (std::int64_t{1} << (s - 1)), s);
+  return shr_small(v + static_cast<std::int64_t>(std::uint32_t{1} << (s - 1)), s);
+}
+
+// floor((p + 2^(s-1)) / 2^s) for s in [32, 62] and |p| < 2^62, in 32-bit operations: with
+// q = floor(p / 2^31) (an int32 for |p| < 2^62) and k = s - 31 in [1, 31], it is
+// floor((q + 2^(k-1)) / 2^k) = (q >> k) + bit k-1 of q (2^(s-1) is a multiple of 2^31).
+HDDSERVO_INLINE constexpr std::int32_t round_shr_high(std::int64_t p, int s) {
+  const auto lo = static_cast<std::uint32_t>(p);
+  const auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(p) >> 32);
+  const auto q = static_cast<std::int32_t>((hi << 1) | (lo >> 31));
+  const int k = s - 31;
+  return (q >> k) + ((q >> (k - 1)) & 1);
 }
 
 // Saturating 64-bit add, branch-light: the overflow flag of one 64-bit add.
@@ -290,11 +296,7 @@ HDDSERVO_INLINE constexpr std::int64_t sub_sat_fast(std::int64_t a, std::int64_t
   return r;
 }
 
-HDDSERVO_INLINE constexpr std::int32_t sat32(std::int64_t v) {
-  if (v > INT32_MAX) return INT32_MAX;
-  if (v < INT32_MIN) return INT32_MIN;
-  return static_cast<std::int32_t>(v);
-}
+HDDSERVO_INLINE constexpr std::int32_t sat32(std::int64_t v) { return saturate_to_int32(v); }
 
 // The number of significant bits of x (0 for 0): 32 - clz(x). ARMv6-M has no CLZ (GCC calls
 // libgcc's __clzsi2): a five-step binary search there instead.
@@ -334,8 +336,7 @@ HDDSERVO_INLINE constexpr std::int64_t apply32(const ScaledGain& g, std::int32_t
   const int s = g.shift;
   if (s >= 32) {
     if (s >= 63) return 0;  // |p| < 2^62 <= 2^(s-1): floor((p + 2^(s-1)) / 2^s) = 0
-    const std::int64_t t = p + (std::int64_t{1} << (s - 1));  // < 2^63
-    return static_cast<std::int32_t>(t >> 32) >> (s - 32);
+    return round_shr_high(p, s);
   }
   if (s >= 1) return round_shr_small(p, s);
   if (s == 0) return p;
@@ -347,7 +348,7 @@ HDDSERVO_INLINE constexpr std::int64_t apply_u32(const ScaledGain& g, std::uint3
   const int s = g.shift;
   if (s >= 32) {
     if (s >= 63) return 0;
-    return static_cast<std::int32_t>((p + (std::int64_t{1} << (s - 1))) >> 32) >> (s - 32);
+    return round_shr_high(p, s);
   }
   if (s >= 1) return round_shr_small(p, s);
   if (s == 0) return p;
@@ -387,9 +388,12 @@ HDDSERVO_INLINE constexpr std::int64_t round_mul_64x32_sat(std::int64_t v, std::
   const auto low_word = static_cast<std::uint32_t>(p);
   const std::int64_t h = smlal(static_cast<std::int64_t>(p >> 32), static_cast<std::int32_t>(v >> 32), m);  // |h| < 2^62
   const int up = 32 - s;
-  const std::int64_t limit = INT64_MAX >> up;
-  if (h > limit) return INT64_MAX;
-  if (h < -limit - 1) return INT64_MIN;
+  // h > INT64_MAX >> up, h < ~(INT64_MAX >> up), compared on the high word: the limit's low word
+  // is all ones (its complement's all zeros), so only the high words decide.
+  const auto h_top = static_cast<std::int32_t>(h >> 32);
+  const std::int32_t limit_hi = INT32_MAX >> up;
+  if (h_top > limit_hi) return INT64_MAX;
+  if (h_top < ~limit_hi) return INT64_MIN;
   // h << up with 32-bit shifts (up in [1, 31]); no overflow after the limit check.
   const auto h_lo = static_cast<std::uint32_t>(h);
   const auto h_hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(h) >> 32);

@@ -11,6 +11,14 @@
 #include <cstdint>
 #include <limits>
 
+// Helpers of the 10 kHz step are forced inline: GCC -Os otherwise outlines small templates such
+// as Q32's operators (isra clones, a call and a return each, per use).
+#if defined(__GNUC__)
+#define HDDSERVO_INLINE [[gnu::always_inline]] inline
+#else
+#define HDDSERVO_INLINE inline
+#endif
+
 namespace hddservo::fixed {
 
 inline constexpr std::int32_t kInt32Max = std::numeric_limits<std::int32_t>::max();
@@ -20,16 +28,23 @@ inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min
 
 // --- raw integer helpers -------------------------------------------------------------------------
 
-constexpr std::int32_t saturate_to_int32(std::int64_t v) {
-  if (v > kInt32Max) return kInt32Max;
-  if (v < kInt32Min) return kInt32Min;
-  return static_cast<std::int32_t>(v);
+// v fits int32 iff its high word is the sign extension of its low word; otherwise the sign of
+// the high word picks the rail (kInt32Max ^ -1 = kInt32Min). One compare on 32-bit cores where
+// the two 64-bit comparisons took six instructions.
+HDDSERVO_INLINE constexpr std::int32_t saturate_to_int32(std::int64_t v) {
+  const auto lo = static_cast<std::int32_t>(v);
+  const auto hi = static_cast<std::int32_t>(v >> 32);
+  return hi == (lo >> 31) ? lo : (kInt32Max ^ (hi >> 31));
 }
 
-constexpr std::int16_t saturate_to_int16(std::int64_t v) {
-  if (v > 32767) return 32767;
-  if (v < -32768) return -32768;
-  return static_cast<std::int16_t>(v);
+// The same for a 32-bit value into int16 (the DAC code).
+HDDSERVO_INLINE constexpr std::int16_t saturate32_to_int16(std::int32_t v) {
+  if (static_cast<std::int16_t>(v) == v) return static_cast<std::int16_t>(v);
+  return static_cast<std::int16_t>(32767 ^ (v >> 31));
+}
+
+HDDSERVO_INLINE constexpr std::int16_t saturate_to_int16(std::int64_t v) {
+  return saturate32_to_int16(saturate_to_int32(v));
 }
 
 // Saturating 64-bit add and subtract.
@@ -125,12 +140,12 @@ struct Q32 {
   static constexpr int kFracBits = F;
   std::int32_t raw = 0;
 
-  static constexpr Q32 from_raw(std::int32_t r) { return Q32{r}; }
-  static constexpr Q32 from_raw_sat(std::int64_t r) { return Q32{saturate_to_int32(r)}; }
+  HDDSERVO_INLINE static constexpr Q32 from_raw(std::int32_t r) { return Q32{r}; }
+  HDDSERVO_INLINE static constexpr Q32 from_raw_sat(std::int64_t r) { return Q32{saturate_to_int32(r)}; }
   static constexpr Q32 max() { return Q32{kInt32Max}; }
   static constexpr Q32 min() { return Q32{kInt32Min}; }
-  constexpr bool operator==(const Q32&) const = default;
-  constexpr auto operator<=>(const Q32&) const = default;
+  HDDSERVO_INLINE constexpr bool operator==(const Q32&) const = default;
+  HDDSERVO_INLINE constexpr auto operator<=>(const Q32&) const = default;
 };
 
 template <int F>
@@ -141,8 +156,8 @@ struct Q64 {
   static constexpr Q64 from_raw(std::int64_t r) { return Q64{r}; }
   static constexpr Q64 max() { return Q64{kInt64Max}; }
   static constexpr Q64 min() { return Q64{kInt64Min}; }
-  constexpr bool operator==(const Q64&) const = default;
-  constexpr auto operator<=>(const Q64&) const = default;
+  HDDSERVO_INLINE constexpr bool operator==(const Q64&) const = default;
+  HDDSERVO_INLINE constexpr auto operator<=>(const Q64&) const = default;
 };
 
 // Explicit conversion between formats: round to nearest, saturate.
@@ -163,18 +178,45 @@ constexpr Q64<To> to_q64(Q64<From> v) {
   return Q64<To>{scale_pow2(v.raw, From - To)};
 }
 
+// Saturating 32-bit add and subtract: the exact sum clamped to int32 (an overflowing sum has the
+// sign of b). ARMv7E-M: QADD/QSUB do exactly this in one instruction.
+HDDSERVO_INLINE constexpr std::int32_t add_sat32(std::int32_t a, std::int32_t b) {
+#if defined(__ARM_FEATURE_DSP)
+  if (!__builtin_is_constant_evaluated()) {
+    std::int32_t r;
+    __asm__("qadd %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+  }
+#endif
+  std::int32_t r = 0;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? kInt32Max : kInt32Min;
+  return r;
+}
+HDDSERVO_INLINE constexpr std::int32_t sub_sat32(std::int32_t a, std::int32_t b) {
+#if defined(__ARM_FEATURE_DSP)
+  if (!__builtin_is_constant_evaluated()) {
+    std::int32_t r;
+    __asm__("qsub %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+  }
+#endif
+  std::int32_t r = 0;
+  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? kInt32Max : kInt32Min;
+  return r;
+}
+
 // Saturating add/sub/negate within one format.
 template <int F>
-constexpr Q32<F> operator+(Q32<F> a, Q32<F> b) {
-  return Q32<F>::from_raw_sat(std::int64_t{a.raw} + b.raw);
+HDDSERVO_INLINE constexpr Q32<F> operator+(Q32<F> a, Q32<F> b) {
+  return Q32<F>::from_raw(add_sat32(a.raw, b.raw));
 }
 template <int F>
-constexpr Q32<F> operator-(Q32<F> a, Q32<F> b) {
-  return Q32<F>::from_raw_sat(std::int64_t{a.raw} - b.raw);
+HDDSERVO_INLINE constexpr Q32<F> operator-(Q32<F> a, Q32<F> b) {
+  return Q32<F>::from_raw(sub_sat32(a.raw, b.raw));
 }
 template <int F>
-constexpr Q32<F> operator-(Q32<F> a) {
-  return Q32<F>::from_raw_sat(-std::int64_t{a.raw});
+HDDSERVO_INLINE constexpr Q32<F> operator-(Q32<F> a) {
+  return Q32<F>::from_raw(a.raw == kInt32Min ? kInt32Max : -a.raw);
 }
 template <int F>
 constexpr Q64<F> operator+(Q64<F> a, Q64<F> b) {
@@ -207,8 +249,8 @@ constexpr Q64<To> mul_wide(Q64<A> a, Q32<B> b) {
 }
 
 template <int F>
-constexpr Q32<F> clamp(Q32<F> v, Q32<F> lo, Q32<F> hi) {
-  return v < lo ? lo : (hi < v ? hi : v);
+HDDSERVO_INLINE constexpr Q32<F> clamp(Q32<F> v, Q32<F> lo, Q32<F> hi) {
+  return v.raw < lo.raw ? lo : (hi.raw < v.raw ? hi : v);
 }
 template <int F>
 constexpr Q64<F> clamp(Q64<F> v, Q64<F> lo, Q64<F> hi) {

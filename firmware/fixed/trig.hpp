@@ -47,22 +47,48 @@ consteval std::array<std::int32_t, kSinTableIntervals + 2> make_quarter_sin_tabl
 inline constexpr std::array<std::int32_t, detail::kSinTableIntervals + 2> kQuarterSinTableQ30 =
     detail::make_quarter_sin_table();
 
-// sin(2 pi phase / 2^32) in Q30. The interpolation round((T[i+1] - T[i]) w / 2^16) with a 16-bit
-// weight needs up to 37 bits; with w = 256 w_h + w_l it is floor((A + floor(B / 2^8)) / 2^8),
-// A = d w_h, B = d w_l + 2^15 (d < 2^21: both fit 32 bits): two 32-bit multiplies, the same value.
-constexpr Q32<30> sin_turns(std::uint32_t phase) {
-  const std::uint32_t quadrant = phase >> 30;
-  std::uint32_t position = phase & 0x3FFFFFFFu;                  // within the quadrant, 30 bits
-  if (quadrant & 1u) position = 0x40000000u - position;           // mirror: 1..2^30
+namespace detail {
+// sin(pi/2 position / 2^30) for position in [0, 2^30] (one quadrant), Q30. The interpolation
+// round((T[i+1] - T[i]) w / 2^16) with a 16-bit weight needs up to 37 bits; with
+// w = 256 w_h + w_l it is floor((A + floor(B / 2^8)) / 2^8), A = d w_h, B = d w_l + 2^15
+// (d < 2^21: both fit 32 bits): two 32-bit multiplies, the same value.
+HDDSERVO_INLINE constexpr std::int32_t quarter_sin(std::uint32_t position) {
   const std::uint32_t index = position >> 20;                     // 0..1024
   const std::int32_t lo = kQuarterSinTableQ30[index];
   const std::int32_t d = kQuarterSinTableQ30[index + 1] - lo;     // [0, 2^21) (negative only with w = 0)
   const std::int32_t a = d * static_cast<std::int32_t>((position >> 12) & 0xFFu);
   const std::int32_t b = d * static_cast<std::int32_t>((position >> 4) & 0xFFu) + (1 << 15);
-  const std::int32_t value = lo + ((a + (b >> 8)) >> 8);
+  return lo + ((a + (b >> 8)) >> 8);
+}
+}  // namespace detail
+
+// sin(2 pi phase / 2^32) in Q30: the quadrant's table, mirrored in odd quadrants (position
+// 2^30 - p: 1..2^30), negated in the second half turn.
+HDDSERVO_INLINE constexpr Q32<30> sin_turns(std::uint32_t phase) {
+  const std::uint32_t quadrant = phase >> 30;
+  std::uint32_t position = phase & 0x3FFFFFFFu;                  // within the quadrant, 30 bits
+  if (quadrant & 1u) position = 0x40000000u - position;           // mirror: 1..2^30
+  const std::int32_t value = detail::quarter_sin(position);
   return Q32<30>::from_raw(quadrant >= 2 ? -value : value);
 }
 
-constexpr Q32<30> cos_turns(std::uint32_t phase) { return sin_turns(phase + 0x40000000u); }
+HDDSERVO_INLINE constexpr Q32<30> cos_turns(std::uint32_t phase) { return sin_turns(phase + 0x40000000u); }
+
+// sin_turns(phase) and cos_turns(phase) together, the same values: phase + 2^30 has the same
+// position in its quadrant and the next quadrant, so cos reads the table at the position sin
+// does not (p or 2^30 - p), and is negative in quadrants 1 and 2.
+struct SinCos {
+  Q32<30> sin;
+  Q32<30> cos;
+};
+HDDSERVO_INLINE constexpr SinCos sincos_turns(std::uint32_t phase) {
+  const std::uint32_t position = phase & 0x3FFFFFFFu;
+  const std::uint32_t mirrored = 0x40000000u - position;
+  const bool odd = (phase & 0x40000000u) != 0;
+  const std::int32_t s = detail::quarter_sin(odd ? mirrored : position);
+  const std::int32_t c = detail::quarter_sin(odd ? position : mirrored);
+  return SinCos{Q32<30>::from_raw(phase >= 0x80000000u ? -s : s),
+                Q32<30>::from_raw(phase + 0x40000000u >= 0x80000000u ? -c : c)};
+}
 
 }  // namespace hddservo::fixed
