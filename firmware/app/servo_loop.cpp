@@ -64,15 +64,19 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
     faults_ |= kFaultAdcOverRange;
     counts = counts > 0 ? 32767 : -32768;
   }
-  // The controller input is built in place (no ReferenceSample or ControlInput copies).
-  control::ControlInput in;
-  in.x = control::Position_um::from_raw_sat(fixed::apply32(c.io.adc_to_position, counts));
+  // The controller input is formed from locals (no ReferenceSample copy, no zero-fill of the
+  // struct first: GCC clears a default-initialised one with memset).
+  const control::Position_um x = control::Position_um::from_raw_sat(fixed::apply32(c.io.adc_to_position, counts));
   if (!started_) [[unlikely]] {
-    velocity_.reset(in.x);
+    velocity_.reset(x);
     started_ = true;
   }
-  in.v = velocity_.update(in.x, c.velocity);
-  reference_.next(c.reference, in.x_d, in.dx_d, in.ddx_d);
+  const control::Velocity_um_s v = velocity_.update(x, c.velocity);
+  control::Position_um x_d;
+  control::Velocity_um_s dx_d;
+  control::Accel_um_s2 ddx_d;
+  reference_.next(c.reference, x_d, dx_d, ddx_d);
+  const control::ControlInput in{x, v, x_d, dx_d, ddx_d};
 
   control::Volts u{};
   control::Velocity_um_s r{};
