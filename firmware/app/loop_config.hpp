@@ -19,13 +19,15 @@ struct IoConfig {
   fixed::ScaledGain volts_to_dac;     // u in Q27 V -> DAC counts
 };
 
+// The fields ServoLoop::step() reads itself come first: ARMv6-M loads reach 124 bytes from a base
+// register (the NN configuration is ~350 bytes and is addressed through its own pointer).
 struct LoopConfig {
   ControllerMode mode = ControllerMode::off;
-  control::ReferenceConfig reference;
-  control::VelocityConfig velocity;
-  control::AdaptiveNnConfig nn;
-  control::PidConfig pid;
   IoConfig io;
+  control::VelocityConfig velocity;
+  control::ReferenceConfig reference;
+  control::PidConfig pid;
+  control::AdaptiveNnConfig nn;
 };
 
 // Validates the whole set (every value in range, then the cross-parameter conditions) and

@@ -77,29 +77,31 @@ class ServoLoop {
  private:
   void take_pending_commit();
 
-  LoopConfig configs_[2]{};
-  params::ParamSet params_[2]{};
-  std::uint8_t active_ = 0;  // written by step() only, read by stage() only when nothing is pending
-  const LoopConfig* config_ = &configs_[0];  // &configs_[active_], kept with it (one load in step())
-  std::atomic<bool> pending_{false};
-  std::atomic<std::uint32_t> generation_{0};
-  std::atomic<bool> adapt_{true};
-  std::atomic<std::uint32_t> reset_requests_{0};
-  std::atomic<std::uint32_t> clear_requests_{0};
-  std::uint32_t reset_served_ = 0;
-  std::uint32_t clear_served_ = 0;
   static void bump(std::atomic<std::uint32_t>& counter) {
     counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   }
 
+  // The state step() reads and writes comes first: ARMv6-M loads and stores reach 124 bytes
+  // (words) and 31 bytes (bytes) from the object's address; the rest needs an extra register.
+  const LoopConfig* config_ = &configs_[0];  // &configs_[active_], kept with it (one load in step())
+  std::atomic<bool> pending_{false};
+  std::atomic<bool> adapt_{true};
   bool started_ = false;
-  std::uint32_t index_ = 0;
   std::uint8_t faults_ = kFaultNone;
+  std::uint8_t active_ = 0;  // written by step() only, read by stage() only when nothing is pending
+  std::atomic<std::uint32_t> generation_{0};
+  std::atomic<std::uint32_t> reset_requests_{0};
+  std::atomic<std::uint32_t> clear_requests_{0};
+  std::uint32_t reset_served_ = 0;
+  std::uint32_t clear_served_ = 0;
+  std::uint32_t index_ = 0;
   control::ReferenceGenerator reference_;
   control::VelocityEstimator velocity_;
-  control::AdaptiveNnController nn_;
-  control::PidController pid_;
   SampleRecord last_{};
+  control::PidController pid_;
+  LoopConfig configs_[2]{};
+  params::ParamSet params_[2]{};
+  control::AdaptiveNnController nn_;
 };
 
 }  // namespace hddservo::app

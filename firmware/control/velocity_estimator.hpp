@@ -51,13 +51,12 @@ class VelocityEstimator {
   // sat32(round((x - x_prev) 10^4 / 2^10)): (x - x_prev) / T in um/s, Q24 -> Q14, times
   // 625 / 2^6. The result saturates exactly when the difference D lies outside
   // [-kDiffLimit, kDiffLimit] (625 D + 32 >= 2^37 from D = kDiffLimit + 1 on, and the same on
-  // the negative side), which also covers differences beyond int32. Inside, with D = 64 q + r
+  // the negative side), which also covers differences beyond int32 (saturated first). Inside, with D = 64 q + r
   // (0 <= r < 64): floor((625 D + 32) / 64) = 625 q + floor((625 r + 32) / 64), formed modulo
   // 2^32 (the value fits int32): two 32-bit multiplies, no 64-bit product.
   static constexpr std::int32_t kDiffLimit = 219902325;
   HDDSERVO_INLINE static constexpr std::int32_t difference_q14(std::int32_t x, std::int32_t x_prev) {
-    std::int32_t d = 0;
-    if (__builtin_sub_overflow(x, x_prev, &d)) [[unlikely]] return x > x_prev ? fixed::kInt32Max : fixed::kInt32Min;
+    const std::int32_t d = fixed::sub_sat32(x, x_prev);  // saturated: beyond the limits either way
     if (d > kDiffLimit) return fixed::kInt32Max;
     if (d < -kDiffLimit) return fixed::kInt32Min;
     const auto q = static_cast<std::uint32_t>(d >> 6);

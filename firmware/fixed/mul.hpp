@@ -331,8 +331,8 @@ HDDSERVO_INLINE constexpr int bit_length16(std::uint32_t x) {
 
 // round(v * c) for a 32-bit v: exactly ScaledGain::apply(v) (same value, same saturation), with
 // one 32x32 product and a shift chosen by a branch on the commit-time shift (predictable).
-HDDSERVO_INLINE constexpr std::int64_t apply32(const ScaledGain& g, std::int32_t v) {
-  const std::int64_t p = smul(v, g.mantissa);  // |p| < 2^62
+// The rounding of apply32 given the product p = v * mantissa (|p| < 2^62).
+HDDSERVO_INLINE constexpr std::int64_t apply_to_product(const ScaledGain& g, std::int64_t p) {
   const int s = g.shift;
   if (s >= 32) {
     if (s >= 63) return 0;  // |p| < 2^62 <= 2^(s-1): floor((p + 2^(s-1)) / 2^s) = 0
@@ -341,6 +341,30 @@ HDDSERVO_INLINE constexpr std::int64_t apply32(const ScaledGain& g, std::int32_t
   if (s >= 1) return round_shr_small(p, s);
   if (s == 0) return p;
   return shift_left_sat(p, -s);
+}
+
+HDDSERVO_INLINE constexpr std::int64_t apply32(const ScaledGain& g, std::int32_t v) {
+  return apply_to_product(g, smul(v, g.mantissa));
+}
+
+// saturate_to_int16(apply32(g, v)): the same value; the usual shift >= 32 path (a DAC scaling)
+// has a 32-bit result, saturated without the 64-bit test.
+HDDSERVO_INLINE constexpr std::int16_t apply32_sat16(const ScaledGain& g, std::int32_t v) {
+  const std::int64_t p = smul(v, g.mantissa);
+  if (g.shift >= 32 && g.shift < 63) return saturate32_to_int16(round_shr_high(p, g.shift));
+  return saturate_to_int16(apply_to_product(g, p));
+}
+
+// a * b for |a| <= 2^15 (a 16-bit converter code) and any int32 b, exact: with b = 2^16 b_h + b_l,
+// |a b_h| <= 2^30 and |a b_l| < 2^31 both fit int32. ARMv6-M: two MULS instead of four.
+HDDSERVO_INLINE constexpr std::int64_t smul_16x32(std::int32_t a, std::int32_t b) {
+#if defined(__ARM_ARCH_6M__)
+  const std::int32_t high = a * (b >> 16);
+  const std::int32_t low = a * static_cast<std::int32_t>(static_cast<std::uint32_t>(b) & 0xFFFFu);
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(static_cast<std::int64_t>(high)) << 16) + low;
+#else
+  return smul(a, b);
+#endif
 }
 
 HDDSERVO_INLINE constexpr std::int64_t apply_u32(const ScaledGain& g, std::uint32_t v) {
