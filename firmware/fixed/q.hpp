@@ -8,6 +8,7 @@
 // either proves its range statically or clamps before narrowing. UBSan checks this in the tests.
 #pragma once
 
+#include <compare>
 #include <cstdint>
 #include <limits>
 

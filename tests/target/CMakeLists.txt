@@ -135,6 +135,17 @@ if(TARGET hddservo_core)
     COMMAND ${repo}/scripts/check-image $<TARGET_FILE:rbf_axes_check> ${budgets}/default.txt)
 endif()
 
+# --- the step's saturating helpers in their Cortex-M (assembly) forms against 64-bit C --------
+if(TARGET hddservo_core)
+  hddservo_cortex_m_image(step_arith_check BOARD ${board}
+    SOURCES step_arith_check.cpp LIBS hddservo_core hddservo_cortex_m_semihosted)
+  add_test(NAME target.step_arith.qemu
+    COMMAND ${repo}/scripts/run-qemu --board ${board} $<TARGET_FILE:step_arith_check>)
+  set_tests_properties(target.step_arith.qemu PROPERTIES PASS_REGULAR_EXPRESSION " mismatches=0" TIMEOUT 120)
+  add_test(NAME target.step_arith.check
+    COMMAND ${repo}/scripts/check-image $<TARGET_FILE:step_arith_check> ${budgets}/default.txt)
+endif()
+
 # --- the interrupt split: ServoApp::service() in thread mode, the sample step in SysTick ----------
 if(TARGET hddservo_stm32_common AND TARGET hddservo_core)
   hddservo_cortex_m_image(servo_service BOARD ${board}

@@ -4,8 +4,10 @@
 #include <cstdint>
 #include <random>
 
+#include "control/velocity_estimator.hpp"
 #include "fixed/mul.hpp"
 #include "fixed/q.hpp"
+#include "fixed/trig.hpp"
 
 namespace {
 using namespace hddservo::fixed;
@@ -179,6 +181,9 @@ TEST(StepArithmetic, PreparedGainsMatchScaledGainApply) {
     if (!make_scaled_gain((rng() >> 33) | 1u, exp2, g)) continue;
     const auto v32 = static_cast<std::int32_t>(n % 4 == 0 ? static_cast<std::int64_t>(rng() % 65536) - 32768 : static_cast<std::int64_t>(static_cast<std::int32_t>(rng())));
     ASSERT_EQ(apply32(g, v32), g.apply(v32)) << g.mantissa << " 2^-" << g.shift << " * " << v32;
+    ASSERT_EQ(apply32_sat16(g, v32), saturate_to_int16(g.apply(v32))) << g.mantissa << " 2^-" << g.shift << " * " << v32;
+    const auto c16 = static_cast<std::int32_t>(rng() % 65536) - 32768;  // an ADC code
+    ASSERT_EQ(apply_to_product(g, smul_16x32(c16, g.mantissa)), g.apply(c16)) << g.mantissa << " 2^-" << g.shift << " * " << c16;
     const auto u32 = static_cast<std::uint32_t>(rng() % ((std::uint64_t{1} << 31) + 1));  // |r| <= 2^31
     ASSERT_EQ(apply_u32(g, u32), g.apply(u32)) << g.mantissa << " 2^-" << g.shift << " * " << u32;
     std::int64_t v64 = static_cast<std::int64_t>(rng());
@@ -188,6 +193,74 @@ TEST(StepArithmetic, PreparedGainsMatchScaledGainApply) {
   }
   const WideGain zero = WideGain::from(ScaledGain{0, 0});
   EXPECT_EQ(apply_wide(zero, INT64_MIN), 0);
+}
+
+// The step's 32-bit saturation helpers against the exact value clamped (ARMv6-M and ARMv7E-M
+// have assembly forms of add_sat32/sub_sat32: the golden vectors compare those with this build).
+TEST(StepArithmetic, SaturatingHelpersAgainstExact) {
+  std::mt19937_64 rng(77);
+  const std::int64_t edges[] = {0, 1, -1, INT32_MAX, INT32_MIN, std::int64_t{INT32_MAX} + 1, std::int64_t{INT32_MIN} - 1,
+                                32767, 32768, -32768, -32769, INT64_MAX, INT64_MIN, std::int64_t{1} << 32, -(std::int64_t{1} << 32)};
+  auto check = [](std::int64_t v) {
+    ASSERT_EQ(i128{saturate_to_int32(v)}, clamp32(v)) << v;
+    const i128 c16 = v > 32767 ? 32767 : (v < -32768 ? -32768 : v);
+    ASSERT_EQ(i128{saturate_to_int16(v)}, c16) << v;
+    if (v >= INT32_MIN && v <= INT32_MAX) {
+      ASSERT_EQ(i128{saturate32_to_int16(static_cast<std::int32_t>(v))}, c16) << v;
+    }
+  };
+  for (std::int64_t v : edges) check(v);
+  for (int n = 0; n < 1'000'000; ++n) {
+    std::int64_t v = static_cast<std::int64_t>(rng());
+    v >>= (rng() % 64);
+    check(v);
+    const auto a = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
+    const auto b = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
+    ASSERT_EQ(i128{add_sat32(a, b)}, clamp32(i128{a} + b)) << a << " + " << b;
+    ASSERT_EQ(i128{sub_sat32(a, b)}, clamp32(i128{a} - b)) << a << " - " << b;
+    ASSERT_EQ((Q32<5>::from_raw(a) - Q32<5>::from_raw(b)).raw, clamp32(i128{a} - b));
+    ASSERT_EQ((-Q32<5>::from_raw(a)).raw, clamp32(-i128{a}));
+  }
+  for (std::int32_t a : {INT32_MAX, INT32_MIN, 0, -1, 1})
+    for (std::int32_t b : {INT32_MAX, INT32_MIN, 0, -1, 1}) {
+      ASSERT_EQ(i128{add_sat32(a, b)}, clamp32(i128{a} + b)) << a << " + " << b;
+      ASSERT_EQ(i128{sub_sat32(a, b)}, clamp32(i128{a} - b)) << a << " - " << b;
+    }
+}
+
+// The velocity estimator's difference in 32-bit arithmetic is the former 64-bit
+// sat32(round((x - x_prev) 625 / 2^6)), across the saturation limits and beyond int32.
+TEST(StepArithmetic, VelocityDifferenceMatchesWideForm) {
+  using hddservo::control::VelocityEstimator;
+  auto wide = [](std::int32_t x, std::int32_t prev) {
+    const std::int32_t d = sat32(std::int64_t{x} - prev);
+    return sat32(round_shift<6>(std::int64_t{d} * 625));
+  };
+  std::mt19937_64 rng(3);
+  const std::int32_t lim = VelocityEstimator::kDiffLimit;
+  const std::int32_t edges[] = {0, 1, -1, lim, lim + 1, -lim, -lim - 1, INT32_MAX, INT32_MIN, 63, 64, -64, -65};
+  for (std::int32_t x : edges)
+    for (std::int32_t p : edges) ASSERT_EQ(VelocityEstimator::difference_q14(x, p), wide(x, p)) << x << " - " << p;
+  for (std::int32_t d = -lim - 5000; d <= -lim + 5000; ++d) ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
+  for (std::int32_t d = lim - 5000; d <= lim + 5000; ++d) ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
+  for (int n = 0; n < 2'000'000; ++n) {
+    const auto x = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
+    const auto p = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
+    ASSERT_EQ(VelocityEstimator::difference_q14(x, p), wide(x, p)) << x << " - " << p;
+  }
+}
+
+// sincos_turns is sin_turns and cos_turns, bit for bit: every 2^10-th phase (4 M points, every
+// table interval and quadrant boundary) and the phases next to the quadrant boundaries.
+TEST(StepArithmetic, SinCosTogetherMatchesSeparate) {
+  auto check = [](std::uint32_t phase) {
+    const SinCos sc = sincos_turns(phase);
+    ASSERT_EQ(sc.sin.raw, sin_turns(phase).raw) << phase;
+    ASSERT_EQ(sc.cos.raw, cos_turns(phase).raw) << phase;
+  };
+  for (std::uint64_t p = 0; p < (std::uint64_t{1} << 32); p += 1024) check(static_cast<std::uint32_t>(p + (p >> 12) % 1024));
+  for (std::uint32_t q = 0; q < 4; ++q)
+    for (std::int32_t d = -2000; d <= 2000; ++d) check((q << 30) + static_cast<std::uint32_t>(d));
 }
 
 }  // namespace
