@@ -77,7 +77,10 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   control::Velocity_um_s dx_d;
   control::Accel_um_s2 ddx_d;
   reference_.next(c.reference, x_d, dx_d, ddx_d);
-  const control::ControlInput in{x, v, x_d, dx_d, ddx_d};
+  // The input is a member (written once per sample, read by the law through a reference): 20
+  // bytes less in the step's frame, which is on the interrupt's stack path.
+  control::ControlInput& in = input_;
+  in = control::ControlInput{x, v, x_d, dx_d, ddx_d};
 
   control::Volts u{};
   control::Velocity_um_s r{};

@@ -95,6 +95,7 @@ class ServoLoop {
   std::uint32_t reset_served_ = 0;
   std::uint32_t clear_served_ = 0;
   std::uint32_t index_ = 0;
+  control::ControlInput input_{};  // the controllers' input, a member rather than in the step's frame
   control::ReferenceGenerator reference_;
   control::VelocityEstimator velocity_;
   SampleRecord last_{};

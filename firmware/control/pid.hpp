@@ -15,6 +15,15 @@
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
 
+// Inlined into ServoLoop::step on ARMv7-M (9 instructions of call overhead less); out of line
+// on ARMv6-M, where its locals would grow the step's frame by 16 B, and the NN path's stack depth
+// with it (servo_service's worst case is within 2 KiB by less than that).
+#if defined(__ARM_ARCH_6M__)
+#define HDDSERVO_PID_INLINE
+#else
+#define HDDSERVO_PID_INLINE HDDSERVO_INLINE
+#endif
+
 namespace hddservo::control {
 
 struct PidConfig {
@@ -39,7 +48,7 @@ class PidController {
   VoltsWide integrator() const { return integrator_; }
   const PidSignals& signals() const { return sig_; }
 
-  HDDSERVO_INLINE Volts step(const ControlInput& in, const PidConfig& c) {
+  HDDSERVO_PID_INLINE Volts step(const ControlInput& in, const PidConfig& c) {
     using fixed::mul_round;
     const Position_um e = in.x - in.x_d;
     const Velocity_um_s de = in.v - in.dx_d;
