@@ -1,9 +1,16 @@
 // Golden-vector image: the real ServoLoop on the emulated core.
 //
-//   semihosting command line: servo_golden.elf CONTROLLER SCENARIO ADC_IN.bin DAC_OUT.bin [DUMP_N]
+//   semihosting command line: servo_golden.elf CONTROLLER SCENARIO ADC_IN.bin DAC_OUT.bin [DUMP_N | telemetry]
 //
 // With DUMP_N, the first DUMP_N samples are also printed with servo_golden::dump_line() (the
 // host twin prints the same lines), to find where a mismatch starts.
+// With `telemetry`, each step is followed by TelemetryService::on_sample() as in the images'
+// sample interrupt (hal/servo_app.hpp; a 512-word capture, the images' size), in its most
+// expensive configuration: streaming all ten signals at decimation 1 and a capture of all nine
+// capturable signals, re-armed as soon as it is done (triggers `now` and `step` in turn, so the
+// arm request, the trigger test, the firing and the recording all occur). Between samples the
+// "background" drains the telemetry ring (untimed), so every sample is stored. Printed as
+// `stat on_sample` (the hook alone) and `stat sample` (step + on_sample per sample, worst sum).
 // Reads ADC counts (int32 LE) through SYS_OPEN/SYS_READ, runs ServoLoop::step() on each, writes
 // the DAC commands (int16 LE) through SYS_WRITE; the host twin (host/servo_golden_host.cpp)
 // produces the same file from the same input and servo_golden_test.sh compares them bit for
@@ -14,6 +21,7 @@
 #include <string_view>
 
 #include "app/servo_loop.hpp"
+#include "app/telemetry_service.hpp"
 #include "cortex_m/bench.h"
 #include "cortex_m/console.hpp"
 #include "cortex_m/semihosting.hpp"
@@ -24,6 +32,26 @@ namespace sh = cortex_m::semihosting;
 
 namespace {
 hddservo::app::ServoLoop loop;  // static storage: the object is ~ a few KiB, not on the stack
+hddservo::app::BasicTelemetryService<512> telemetry{loop};  // the images' capture size
+
+namespace protocol = hddservo::protocol;
+constexpr std::uint16_t kAllSignals = protocol::kSelectableMask;
+constexpr std::uint16_t kCaptureSignals = protocol::kCapturableMask;
+
+// The background's share of the telemetry run (untimed): send every pending frame, re-arm the
+// capture when it is done, alternating the trigger.
+void telemetry_background() {
+  std::uint32_t base = 0;
+  protocol::ValueFrame f;
+  while (telemetry.next_frame(base, f)) telemetry.frame_sent(base);
+  static unsigned arms = 0;
+  auto& cap = telemetry.capture();
+  if (cap.state() == protocol::CaptureState::done || arms == 0) {
+    const auto trigger = (arms++ % 2 == 0) ? protocol::Trigger::now : protocol::Trigger::step;
+    cap.set_level(0);
+    (void)cap.arm(kCaptureSignals, static_cast<std::uint16_t>(cap.capacity(kCaptureSignals)), trigger, protocol::Signal::e);
+  }
+}
 
 char cmdline[256];
 constexpr std::size_t kChunk = 256;
@@ -71,7 +99,8 @@ int main() {
     return 2;
   }
   const int controller = to_int(a.word[1]);
-  const int dump_n = a.count == 6 ? to_int(a.word[5]) : 0;
+  const bool with_telemetry = a.count == 6 && a.word[5] == "telemetry";
+  const int dump_n = a.count == 6 && !with_telemetry ? to_int(a.word[5]) : 0;
   if (!servo_golden::configure(loop, controller, a.word[2])) {
     out.str("servo_golden: controller/scenario refused").nl();
     return 4;
@@ -93,7 +122,27 @@ int main() {
   cortex_m_systick_free_run();
   std::uint32_t t0 = cortex_m_bench_begin();
   std::uint32_t t1 = cortex_m_bench_end();
-  out.str("bench empty ticks=").udec(cortex_m_systick_elapsed(t0, t1)).nl();
+  const std::uint32_t empty_ticks = cortex_m_systick_elapsed(t0, t1);
+  out.str("bench empty ticks=").udec(empty_ticks).nl();
+  if (with_telemetry && telemetry.telemetry().start(kAllSignals, 1) != hddservo::params::ParamStatus::ok) {
+    out.str("servo_golden: telemetry start refused").nl();
+    return 4;
+  }
+  // on_sample alone, and step + on_sample per sample (minus one marker overhead, so that the
+  // converted "net" is that of the two calls).
+  struct Stat {
+    std::uint32_t min = 0xFFFFFFFFu, max = 0, sum_hi = 0, sum_lo = 0, argmax = 0;
+    void add(std::uint32_t t, std::uint32_t at) {
+      if (t < min) min = t;
+      if (t > max) {
+        max = t;
+        argmax = at;
+      }
+      const std::uint32_t lo = sum_lo + t;
+      sum_hi += lo < sum_lo ? 1u : 0u;
+      sum_lo = lo;
+    }
+  } on_sample_stat, sample_stat;
 
   std::uint32_t tmin = 0xFFFFFFFFu, tmax = 0, tsum_hi = 0, tsum_lo = 0, argmax = 0;
   std::uint32_t checksum = servo_golden::fnv1a_init;
@@ -117,6 +166,15 @@ int main() {
       const std::uint32_t lo = tsum_lo + t;
       tsum_hi += lo < tsum_lo ? 1u : 0u;
       tsum_lo = lo;
+      if (with_telemetry) {
+        const std::uint32_t t2 = cortex_m_bench_begin();
+        telemetry.on_sample();
+        const std::uint32_t t3 = cortex_m_bench_end();
+        const std::uint32_t ts = cortex_m_systick_elapsed(t2, t3);
+        on_sample_stat.add(ts, done + i);
+        sample_stat.add(t + ts - empty_ticks, done + i);
+        telemetry_background();
+      }
       dac_buf[i] = dac;
       if (static_cast<int>(done + i) < dump_n) {
         out.flush();
@@ -136,6 +194,18 @@ int main() {
   out.str("stat step n=").udec(samples).str(" ticks_min=").udec(tmin).str(" ticks_max=").udec(tmax)
       .str(" ticks_sum=").hex64((static_cast<std::uint64_t>(tsum_hi) << 32) | tsum_lo)
       .str(" argmax=").udec(argmax).nl();
+  if (with_telemetry) {
+    auto print = [&](const char* name, const Stat& st) {
+      out.str("stat ").str(name).str(" n=").udec(samples).str(" ticks_min=").udec(st.min).str(" ticks_max=").udec(st.max)
+          .str(" ticks_sum=").hex64((static_cast<std::uint64_t>(st.sum_hi) << 32) | st.sum_lo)
+          .str(" argmax=").udec(st.argmax).nl();
+    };
+    print("on_sample", on_sample_stat);
+    print("sample", sample_stat);
+    out.str("telemetry frames=").udec(telemetry.telemetry().frames_produced())
+        .str(" overruns=").udec(telemetry.telemetry().overruns())
+        .str(" capture_state=").udec(static_cast<unsigned>(telemetry.capture().state())).nl();
+  }
 
   // Steps of this controller that take a parameter commit (the swap is inside step()), timed on
   // their own after the run (not part of the DAC file): #0 the same set again (buffer swap only),

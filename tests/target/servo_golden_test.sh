@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ServoLoop golden vectors: host build vs the emulated core, bit for bit.
-#   servo_golden_test.sh [--verify-counts] [--budget FILE] REPO BOARD IMAGE.elf WORKDIR CONTROLLER SCENARIO SAMPLES
+#   servo_golden_test.sh [--verify-counts] [--budget FILE] [--telemetry] REPO BOARD IMAGE.elf WORKDIR CONTROLLER SCENARIO SAMPLES
 #   servo_golden_test.sh --fingerprint REPO IMAGE.elf   (post-build step: what the image was built from)
 # 1. refuses a stale image: IMAGE.elf.sources (written when the image was linked) must match
 #    the fingerprint of the firmware sources now, or the comparison would be meaningless;
@@ -14,7 +14,11 @@
 # 6. with --budget FILE (toolchain/budgets/step_instructions.txt): fails if the worst
 #    ServoLoop::step (net of the marker overhead) exceeds the budget of this ISA and controller,
 #    for the steps of the run ("step": the first of them takes the scenario's commit) and for the
-#    steps timed after it that take a commit ("commit": same set, other controller, back).
+#    steps timed after it that take a commit ("commit": same set, other controller, back);
+# 7. with --telemetry the image also runs TelemetryService::on_sample() after every step (all
+#    signals streamed at decimation 1, a capture of all capturable signals re-armed as soon as it
+#    is done: servo_golden.cpp) and the budget covers "on_sample" (the hook alone) and "sample"
+#    (step + on_sample of one sample, the sample interrupt's work).
 set -euo pipefail
 
 # Fingerprint of what IMAGE was built from: every file under REPO that the compiler recorded as
@@ -49,10 +53,12 @@ fi
 
 verify=()
 budget=""
+image_mode=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --verify-counts) verify=(--verify --function _ZN8hddservo3app9ServoLoop4stepEl); shift ;;  # exec trace too
     --budget) budget="$2"; shift 2 ;;
+    --telemetry) image_mode=(telemetry); shift ;;
     *) break ;;
   esac
 done
@@ -82,7 +88,7 @@ adc="$work/$tag.adc.bin" dac_host="$work/$tag.dac.host.bin" dac_target="$work/$t
 rm -f "$dac_target"
 start=$(date +%s%N)
 out=$("$repo/scripts/count-instructions" --board "$board" --timeout 150 --show-output "${verify[@]}" \
-  "$image" "$controller" "$scenario" "$adc" "$dac_target") || { echo "$out"; exit 1; }
+  "$image" "$controller" "$scenario" "$adc" "$dac_target" "${image_mode[@]}") || { echo "$out"; exit 1; }
 end=$(date +%s%N)
 echo "$out"
 echo "qemu run: $(( (end - start) / 1000000 )) ms for $samples samples ($board, -icount shift=10)"
@@ -102,17 +108,20 @@ if [ -n "$budget" ]; then
   case "$board" in mps2-an386) isa=m4 ;; microbit) isa=m0plus ;; *) echo "FAIL: no ISA name for $board"; exit 1 ;; esac
   case "$controller" in 1) law=pid ;; 2) law=nn25 ;; *) echo "FAIL: no budget for controller $controller"; exit 1 ;; esac
   over=0
-  for what in step commit; do
+  whats=(step commit)
+  [ ${#image_mode[@]} -eq 0 ] || whats+=(on_sample sample)
+  for what in "${whats[@]}"; do
+    case "$what" in on_sample) region="TelemetryService::on_sample" ;; sample) region="step + on_sample" ;; *) region="ServoLoop::step" ;; esac
     limit=$(awk -v i="$isa" -v l="$law" -v w="$what" '$1 == i && $2 == l && $3 == w { print $4 }' "$budget")
     worst=$(sed -n "s/^  stat $what: .*net of the empty region: min [0-9]* max \([0-9]*\) .*/\1/p" <<<"$out")
     if [ -z "$limit" ] || [ -z "$worst" ]; then
       echo "FAIL: budget: no '$isa $law $what' line in $budget or no 'stat $what' figure from the run"
       over=1
     elif [ "$worst" -gt "$limit" ]; then
-      echo "FAIL: budget: ServoLoop::step ($isa, $law, $what) worst $worst instructions > budget $limit ($scenario)"
+      echo "FAIL: budget: $region ($isa, $law, $what) worst $worst instructions > budget $limit ($scenario)"
       over=1
     else
-      echo "budget: ServoLoop::step ($isa, $law, $what) worst $worst instructions <= $limit ($scenario)"
+      echo "budget: $region ($isa, $law, $what) worst $worst instructions <= $limit ($scenario)"
     fi
   done
   [ "$over" -eq 0 ] || exit 1
