@@ -122,7 +122,6 @@ bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixe
 }
 constexpr Real kPi = real_of(3.14159265358979323846_dec, 61);
 constexpr Real kOne = Real{std::uint64_t{1} << 31, -31};
-constexpr Real kHalf = Real{std::uint64_t{1} << 31, -32};
 constexpr Real kDacCounts = Real{32768u << 16, -16};    // 2^15
 constexpr Real kAdcVoltsPerCount = real_of(10_dec, 59) * Real{1u << 31, -46};  // 10 V / 2^15
 static_assert(kSamplePeriod_s.mant >= (std::uint64_t{1} << 31) && kSamplePeriod_s.mant < (std::uint64_t{1} << 32));
@@ -214,24 +213,32 @@ HDDSERVO_PART void derive_rbf(const ParamSet& set, control::RbfConfig& rbf, Chec
       make_axis(kSqrtLog2e * reciprocal(param_real<ParamId::rbf_width_v>(set)), 10, rbf.nv, rbf.centre_v, rbf.axis_v));
 }
 
-// The weight leakage a = T gamma sigma_w in [0, 1/2] as the decay of the weights' shared scale,
-// d = round((1 - a) 2^32), and its inverse round(2^30 / (1 - a)) (adaptive_nn.hpp). A leakage
-// below 2^-33 per sample (a time constant of 8.6e9 samples, ten days) rounds d to 2^32: none.
-void derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
+// The weight leakage a = T gamma sigma_w in [0, 1) as the decay of the weights' shared scale,
+// d = round((1 - a) 2^32), and its inverse 1 / (1 - a) as a mantissa in [2^30, 2^31) and a shift
+// (adaptive_nn.hpp). A leakage below 2^-33 per sample (a time constant of 8.6e9 samples, ten
+// days) rounds d to 2^32: none. False when 1 - a < 2^-33 (d would be 0).
+bool derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
   std::int64_t a62 = 0;
-  if (!is_zero(a) && !to_integer(a, 62, std::int64_t{1} << 61, a62)) a62 = std::int64_t{1} << 61;  // checked <= 1/2 by the caller
-  const std::uint64_t one_minus_a62 = (std::uint64_t{1} << 62) - static_cast<std::uint64_t>(a62);  // in [2^61, 2^62]
-  const std::uint64_t d = (one_minus_a62 + (std::uint64_t{1} << 29)) >> 30;                         // in [2^31, 2^32]
-  if (d >= (std::uint64_t{1} << 32)) {
-    nn.weight_decay = 0;
-    nn.weight_growth = 1u << 30;
-    return;
-  }
+  if (!is_zero(a) && !to_integer(a, 62, (std::int64_t{1} << 62) - 1, a62)) return false;
+  const std::uint64_t one_minus_a62 = (std::uint64_t{1} << 62) - static_cast<std::uint64_t>(a62);  // in (0, 2^62]
+  const std::uint64_t d = (one_minus_a62 + (std::uint64_t{1} << 29)) >> 30;                         // in [0, 2^32]
+  nn.weight_decay = 0;
+  nn.weight_growth = 1u << 30;
+  nn.weight_growth_shift = 0;
+  if (d >= (std::uint64_t{1} << 32)) return true;
+  if (d == 0) return false;
   nn.weight_decay = static_cast<std::uint32_t>(d);
-  // 2^30 / (1 - a) in [2^30, 2^31] (32 significant bits, as every commit-time real).
-  std::int64_t growth = 0;
-  if (!to_integer(reciprocal(normalised(one_minus_a62, -62)), 30, std::int64_t{1} << 31, growth)) growth = std::int64_t{1} << 31;
-  nn.weight_growth = static_cast<std::uint32_t>(growth);
+  // 1 / (1 - a) = mant 2^exp2 with mant in [2^31, 2^32): growth = mant / 2, shift = exp2 + 31.
+  const Real e = reciprocal(normalised(one_minus_a62, -62));
+  const int shift = e.exp2 + 31;
+  if (shift < 0 || shift > 31) return false;
+  nn.weight_growth = static_cast<std::uint32_t>((e.mant + 1u) >> 1);
+  nn.weight_growth_shift = shift;
+  if (nn.weight_growth >= (1u << 31)) {  // the rounding carried: 2^31 2^(s-30) = 2^30 2^(s+1-30)
+    nn.weight_growth = 1u << 30;
+    nn.weight_growth_shift = shift + 1;
+  }
+  return nn.weight_growth_shift <= 31;
 }
 
 // Adaptive NN law. Each leakage factor T k sigma must be below 1 (a contraction).
@@ -250,10 +257,7 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
   check.require<ParamId::nn_sigma_sigma>(less(sigma_leak, kOne));
   check.require<ParamId::nn_sigma_m>(less(mass_leak, kOne));
   check.require<ParamId::nn_sigma_phi>(less(phi_leak, kOne));
-  // The weights' leakage is one scale shared by all of them (control/nn_weights.hpp), which
-  // halves the weights at most once per sample: T gamma sigma_w <= 1/2 (a time constant of 1.4
-  // samples and more; the other leakages only need < 1).
-  check.require<ParamId::nn_sigma_w>(!less(kHalf, weight_leak));
+  check.require<ParamId::nn_sigma_w>(less(weight_leak, kOne));
   check.require<ParamId::nn_k_sigma>(to_wide_gain(Tk_sigma, 70 - 28, nn.sigma_gain));
   check.require<ParamId::nn_sigma_sigma>(to_wide_gain(sigma_leak, 0, nn.sigma_leak));
   check.require<ParamId::nn_k_m>(to_wide_gain(Tk_m, 83 - 16, nn.mass_gain));
@@ -262,7 +266,8 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
   check.require<ParamId::nn_sigma_phi>(to_wide_gain(phi_leak, 0, nn.phi_leak));
   // |r| (Q14) gx gv (Q14 each) -> scaled weight (2^-28 V): T gamma 2^-14.
   check.require<ParamId::nn_gamma>(to_gain(Tgamma, -14, nn.weight_gain));
-  derive_weight_leak(weight_leak, nn);
+  // The weights' leakage is one scale shared by all of them (control/nn_weights.hpp).
+  check.require<ParamId::nn_sigma_w>(derive_weight_leak(weight_leak, nn));
   nn.phi_max = control::VoltsWide::from_raw(set.get<ParamId::nn_phi_max>() == 0 ? fixed::kInt64Max
                                                                                  : std::int64_t{set.get<ParamId::nn_phi_max>()} << 32);
   nn.pure_sign = set.get<ParamId::nn_boundary_layer>() == 0;

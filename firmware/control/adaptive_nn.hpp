@@ -39,8 +39,9 @@ struct AdaptiveNnConfig {
   fixed::WideGain phi_leak;       // T k_phi sigma_phi
   VoltsWide phi_max{fixed::kInt64Max};  // projection bound of phi^ (departure from eq. 17, docs/control.md)
   fixed::ScaledGain weight_gain;  // |r| (Q14) gx gv (Q14 each) -> scaled weight V (nn_weights.hpp): T gamma 2^-14
-  std::uint32_t weight_decay = 0;  // round((1 - T gamma sigma_w) 2^32), 0 = no leakage (below 2^-33 per sample)
-  std::uint32_t weight_growth = 1u << 30;  // round(2^30 / (1 - T gamma sigma_w)), in [2^30, 2^31]
+  std::uint32_t weight_decay = 0;  // round((1 - T gamma sigma_w) 2^32) in [1, 2^32), 0 = no leakage (below 2^-33 per sample)
+  std::uint32_t weight_growth = 1u << 30;  // 1 / (1 - T gamma sigma_w) = weight_growth 2^(weight_growth_shift - 30),
+  std::int32_t weight_growth_shift = 0;    //   weight_growth in [2^30, 2^31), the shift in [0, 31]
   bool pure_sign = false;         // Phi == 0
   fixed::ScaledGain inv_boundary; // r (Q14) -> r / Phi (Q30)
   Volts u_max{};                  // DAC range
@@ -55,7 +56,7 @@ struct AdaptiveNnEstimates {
   // w_scale, shared by all weights; w_scale_inv = 1 / (w_scale 2^-32) in Q29, for the increments.
   std::array<std::int32_t, kMaxNodes> w_scaled{};
   std::uint32_t w_scale = 1u << 31;     // c in [1/2, 1), Q32
-  std::int32_t w_scale_inv = 1 << 30;   // 1 / c in (1, 2], Q29
+  std::int32_t w_scale_inv = 1 << 30;   // 1 / c in (1, 2], Q29: the integer nearest 2^61 / w_scale
   // W^_i in Q59 (telemetry, tests, the host tools; not used by the step).
   VoltsWide w_hat(std::size_t i) const {
     return VoltsWide::from_raw(static_cast<std::int64_t>(fixed::smul(w_scaled[i], static_cast<std::int32_t>(w_scale >> 1))));
@@ -148,10 +149,11 @@ class AdaptiveNnController {
  private:
   // W^ . S in Q27 (of the weights before this sample's update), and with adapt (18) for every
   // weight, in the scaled representation of control/nn_weights.hpp:
-  //   leakage     c' = round(c d / 2^32), d = (1 - T gamma sigma_w) 2^32; n = 1 if c' < 1/2
-  //               (then c' is doubled and every V halved after its update: c stays in [1/2, 1))
+  //   leakage     c' = c d 2^-32, d = (1 - T gamma sigma_w) 2^32; when c' < 1/2 it is doubled n
+  //               times and every V halved n times after its update (c stays in [1/2, 1); n = 1
+  //               every ~0.69 / a samples, more than 1 only for a > 1/2)
   //   1 / c'      g in Q29: predicted from the last one, g (1 / (1 - a)) 2^-n, then corrected to
-  //               the nearest LSB of 2^59 / (c >> 2) (the low word of one product): no drift
+  //               the nearest LSB of 2^61 / c (one exact product): no drift
   //   increment   T gamma |r| gx_i gv_j / c' = P gx_i gv_j 2^(n - shift) with P = |r| floor(m g),
   //               m 2^-shift = T gamma 2^-14; P cut to 17 bits (relative 2^-16), per row
   //               q_i = round(P17 gx_i / 2^14) (to 2^-14 of gx, the Q14 Gaussian's own step),
@@ -180,34 +182,47 @@ class AdaptiveNnController {
       std::int32_t inv = est.w_scale_inv;
       int halve = 0;
       if (c.weight_decay != 0) {
-        next_scale = static_cast<std::uint32_t>((fixed::umul(scale, c.weight_decay) + (std::uint64_t{1} << 31)) >> 32);  // >= 2^30
-        auto g0 = static_cast<std::uint32_t>((fixed::umul(static_cast<std::uint32_t>(inv), c.weight_growth) + (1u << 29)) >> 30);
-        if (next_scale < (1u << 31)) {
-          halve = 1;
-          next_scale <<= 1;
-          g0 = (g0 + 1u) >> 1;
+        // c d normalised back into [2^31, 2^32) (floor: a bias of 2^-31 per sample, i.e. a
+        // sigma_w larger by that fraction); n = the halvings, >= 1 only when c d < 2^63.
+        const std::uint64_t cd = fixed::umul(scale, c.weight_decay);  // >= 2^31
+        const auto cd_hi = static_cast<std::uint32_t>(cd >> 32);
+        halve = cd_hi == 0 ? 32 : 32 - fixed::bit_length(cd_hi);
+        const auto cd_lo = static_cast<std::uint32_t>(cd);
+        next_scale = halve == 0 ? cd_hi : (halve == 32 ? cd_lo : (cd_hi << halve) | (cd_lo >> (32 - halve)));
+        // 1 / c in Q29, predicted: g e 2^-n with e = 1 / (1 - a) = growth_m 2^(growth_shift - 30);
+        // c_new / c_old is in (1/2, 2), so the shift is in [30, 32] and the error at most
+        // 2 x 1/2 + 1/2 + e's rounding < 2.5 LSB.
+        const int t = 30 + halve - c.weight_growth_shift;
+        const std::uint64_t gg = fixed::umul(static_cast<std::uint32_t>(inv), c.weight_growth);  // < 2^61
+        const auto gg_hi = static_cast<std::uint32_t>(gg >> 32);
+        std::uint32_t g0 = 0;  // round(gg / 2^t), 32-bit shifts only
+        if (t < 32) {
+          g0 = static_cast<std::uint32_t>(fixed::shr_small(static_cast<std::int64_t>(gg + (1u << (t - 1))), t));
+        } else if (t == 32) {
+          g0 = gg_hi + (static_cast<std::uint32_t>(gg) >> 31);
+        } else {
+          g0 = (gg_hi + (1u << (t - 33))) >> (t - 32);
         }
-        // 1 / c to the nearest LSB: with c30 = c' >> 2, g is round(2^59 / c30). The prediction is
-        // within 2 LSB (0.5 e + 1/2 + e's rounding, e <= 2), so c30 g - 2^59 fits 32 bits and is
-        // the low word of the product (one MULS); at most two steps of 1 LSB make it the nearest.
-        const std::uint32_t c30 = next_scale >> 2;
-        auto delta = static_cast<std::int32_t>(c30 * g0);
-        const auto half_c30 = static_cast<std::int32_t>(c30 >> 1);
-        if (delta > half_c30) {
+        // Corrected to the nearest LSB of 2^61 / c: delta = c g - 2^61 exactly (one product; the
+        // target has no jitter from a truncated c), at most two steps of 1 LSB (= c) make it nearest.
+        const std::int64_t scale64 = next_scale;
+        std::int64_t delta = static_cast<std::int64_t>(fixed::umul(next_scale, g0) - (std::uint64_t{1} << 61));
+        const std::int64_t half_scale = scale64 >> 1;
+        if (delta > half_scale) {
           --g0;
-          delta -= static_cast<std::int32_t>(c30);
-          if (delta > half_c30) --g0;
-        } else if (delta < -half_c30) {
+          delta -= scale64;
+          if (delta > half_scale) --g0;
+        } else if (delta < -half_scale) {
           ++g0;
-          delta += static_cast<std::int32_t>(c30);
-          if (delta < -half_c30) ++g0;
+          delta += scale64;
+          if (delta < -half_scale) ++g0;
         }
         inv = static_cast<std::int32_t>(g0);
         est.w_scale = next_scale;
         est.w_scale_inv = inv;
       }
       prepare_increments(c, abs_r, static_cast<std::uint32_t>(inv), halve, f.nx, rows.data());
-      f.halve = halve;
+      f.halve = halve > 31 ? 31 : halve;  // V >> 32 would be V >> 31: 0 (or -1) either way
       outer = nn_weights(est.w_scaled.data(), f);
     }
     // sum V gx gv 2^-16 (units 2^-40 V of c V) times c = scale 2^-32: floor(outer (scale / 2)

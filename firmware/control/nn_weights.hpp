@@ -6,7 +6,7 @@
 // The leakage of (18), W^ <- (1 - a) W^ with a = T gamma sigma_w the same for every weight, is then
 // one product per sample, c <- c (1 - a), instead of one per weight; when c drops below 1/2 it is
 // doubled and every V_ij halved (floor: a weight that is only leaking decays to exactly 0, as the
-// twin's does). The increment T gamma |r| S_ij is added to V_ij divided by c (times g = 1/c, kept
+// twin's does; n halvings at once when a > 1/2). The increment T gamma |r| S_ij is added to V_ij divided by c (times g = 1/c, kept
 // beside c). A weight therefore costs, per node and sample, the dot-product term and the
 // increment: two 32x16 products (three MULS on ARMv6-M), no 64-bit arithmetic. Resolution: 1 LSB
 // of V is c 2^-28 V <= 3.7e-9 V (the DAC LSB is 1.5e-4 V); W^_ij saturates at c 2^2 >= 2 V (the
@@ -14,7 +14,7 @@
 //
 // Per sample the caller (adaptive_nn.hpp) prepares, per row i of the grid, gx_i and the increment
 // mantissa q_i < 2^17 with its shift s_i in [1, 31] (T gamma |r| gx_i g 2^n, normalised), the
-// velocity-axis Gaussians gv_j in Q14, and n in {0, 1} (the halving). The pass computes
+// velocity-axis Gaussians gv_j in Q14, and n in [0, 31] (the halvings). The pass computes
 // per node, from the old V (before this sample's update):
 //   inner_i += floor(V_ij gv_j / 2^16)                 (|.| < 2^28: 7 terms fit 32 bits)
 //   V_ij     = min(V_ij + floor((q_i gv_j + 2^(s_i-1)) / 2^s_i), 2^30 - 1) >> n
@@ -29,6 +29,7 @@
 #include <cstdint>
 
 #include "control/signals.hpp"
+#include "fixed/mul.hpp"
 
 namespace hddservo::control {
 
@@ -52,7 +53,7 @@ struct NnWeightFrame {
   const std::int32_t* gv = nullptr;   //  4  nv velocity-axis Gaussians, Q14 in [0, 2^14]
   std::int32_t nv = 1;                //  8  nodes per row, in [1, 7]
   std::int32_t nx = 1;                // 12  rows, in [1, 7]
-  std::int32_t halve = 0;             // 16  n: 1 halves every weight after its update, else 0
+  std::int32_t halve = 0;             // 16  n in [0, 31]: every weight is halved n times after its update
 };
 static_assert(sizeof(void*) != 4 || (offsetof(NnWeightFrame, gv) == 4 && offsetof(NnWeightFrame, nv) == 8 &&
                                      offsetof(NnWeightFrame, nx) == 12 && offsetof(NnWeightFrame, halve) == 16),
@@ -61,7 +62,7 @@ static_assert(sizeof(void*) != 4 || (offsetof(NnWeightFrame, gv) == 4 && offseto
 // floor(V g / 2^16) for V in [-2^30, 2^30), g in [0, 2^14]: the top 32 bits of the 48-bit product
 // (ARMv7-M SMULWB/SMLAWB; ARMv6-M (V >> 16) g + ((V & 0xffff) g >> 16), the same value).
 constexpr std::int32_t dot_term(std::int32_t v, std::int32_t g) {
-  return static_cast<std::int32_t>((std::int64_t{v} * g) >> 16);
+  return static_cast<std::int32_t>(fixed::smul(v, g) >> 16);
 }
 
 // The C++ reference: v, the nx * nv scaled weights (row-major, each in [-2^30, 2^30)), updated in
@@ -81,7 +82,7 @@ inline std::int64_t nn_weights_reference(std::int32_t* v, const NnWeightFrame& f
       const std::int32_t updated = w + increment;
       *v = (updated > kWeightMax ? kWeightMax : updated) >> f.halve;
     }
-    outer += std::int64_t{row.gx} * inner;
+    outer += fixed::smul(row.gx, inner);
   }
   return outer;
 }
@@ -92,7 +93,7 @@ inline std::int64_t nn_dot_reference(const std::int32_t* v, const NnWeightFrame&
   for (std::int32_t i = 0; i < f.nx; ++i) {
     std::int32_t inner = 0;
     for (std::int32_t j = 0; j < f.nv; ++j, ++v) inner += dot_term(*v, f.gv[j]);
-    outer += std::int64_t{f.rows[i].gx} * inner;
+    outer += fixed::smul(f.rows[i].gx, inner);
   }
   return outer;
 }

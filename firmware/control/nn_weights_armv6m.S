@@ -2,8 +2,8 @@
  * scaled 32-bit weights, bit for bit nn_weights_reference() (control/nn_weights.hpp has the
  * arithmetic and the bounds). ARMv6-M has MULS only (32 x 32 -> low 32 bits); every product here
  * fits 32 bits: per node floor(V gv / 2^16) = (V >> 16) gv + ((V & 0xffff) gv >> 16) (|V >> 16|,
- * gv <= 2^14) and the increment q gv (q < 2^17), three MULS and 20 instructions (21 with the
- * halving, which has its own copy of the loop: a shift by an immediate needs no register).
+ * gv <= 2^14) and the increment q gv (q < 2^17), three MULS and 20 instructions (22 on a sample
+ * with halvings, which has its own copy of the loop: n comes from the stack, no register is free).
  * r0 = v (int32, row-major), r1 = const NnWeightFrame*; returns sum_i gx_i inner_i in r0:r1.
  * Node loop: r0 V, r1 gv_j, r2 r3 products, r4 q_i, r5 s_i, r6 v, r7 gv pointer; r8 inner,
  * r9 2^(s_i - 1), r10 2^30 - 1, r11 gv end; the rest on the stack. */
@@ -112,7 +112,8 @@ hddservo_nn_weights:
     cmp     r0, r10
     ble     2f
     mov     r0, r10
-2:  asrs    r0, r0, #1              /* halved: the scale was doubled */
+2:  ldr     r2, [sp, #L_HALVE]
+    asrs    r0, r2                  /* halved n times: the scale was doubled n times */
     stm     r6!, {r0}
     cmp     r7, r11
     bne     .Lnode1

@@ -3,7 +3,7 @@
  * has the arithmetic and the bounds). 11 instructions per node:
  *   SMLAWB  inner += floor(V gv / 2^16)          (32 x 16 -> top 32 bits of the 48-bit product)
  *   MLA     t = q gv + 2^(s-1);  LSR t >> s      (the increment, < 2^30)
- *   ADD, SSAT #31 (min(V + t, 2^30 - 1); V + t >= -2^30), ASR by n (the halving, n in {0, 1})
+ *   ADD, SSAT #31 (min(V + t, 2^30 - 1); V + t >= -2^30), ASR by n (the halvings, n in [0, 31])
  * r0 = v (int32, row-major), r1 = const NnWeightFrame*; returns sum_i gx_i inner_i in r0:r1.
  * Registers: r0 v, r1 rows, r2 gv end, r3 node index (-4 nv .. 0), r4 inner, r5 n, r6 gx_i,
  * r7 q_i, r8 2^(s_i - 1), lr s_i, r9 V, r10 gv_j, r11 t, r12 rows end; outer on the stack. */

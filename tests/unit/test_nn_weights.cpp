@@ -36,9 +36,8 @@ double weight_V(const AdaptiveNnController& nn, std::size_t i) {
 // The invariants of the representation after every sample: c in [1/2, 1), 1/c to the nearest LSB.
 void expect_scale_invariants(const control::AdaptiveNnEstimates& e) {
   ASSERT_GE(e.w_scale, 1u << 31);
-  const std::uint32_t c30 = e.w_scale >> 2;
-  const double exact = std::ldexp(1.0, 59) / c30;
-  ASSERT_LE(std::abs(e.w_scale_inv - exact), 0.5 + 1e-6) << "1/c is not the nearest LSB";
+  const double exact = std::ldexp(1.0, 61) / e.w_scale;
+  ASSERT_LE(std::abs(e.w_scale_inv - exact), 0.5 + 1e-6) << "1/c is not the nearest LSB: c " << e.w_scale << " g " << e.w_scale_inv << " exact " << exact;
 }
 
 // A sample at rest on the reference with |r| = 0: only the leakage acts.
@@ -77,8 +76,9 @@ TEST(NnWeights, LeakageAloneDecaysEveryWeightLikeTheRealLawAndEndsAtExactlyZero)
 }
 
 TEST(NnWeights, ScaleInverseStaysTheNearestLsbAtTheExtremesOfTheLeakage) {
-  // a = 0.4999 (near the largest accepted, 1/2: a halving every sample) and a tiny a (8.6e-9).
-  for (auto [gamma, sigma_w] : {std::pair{1.0, 4999.0}, std::pair{1e-3, 8.6e-2}}) {
+  // a = 0.99 (several halvings per sample), 0.7 (the paper's printed gamma = 1, sigma_w = 7e3),
+  // 0.4999, and a tiny a (8.6e-9).
+  for (auto [gamma, sigma_w] : {std::pair{1.0, 9900.0}, std::pair{1.0, 7000.0}, std::pair{1.0, 4999.0}, std::pair{1e-3, 8.6e-2}}) {
     const auto cfg = config_with(gamma, sigma_w);
     ASSERT_NE(cfg.nn.weight_decay, 0u);
     AdaptiveNnController nn;
@@ -89,10 +89,27 @@ TEST(NnWeights, ScaleInverseStaysTheNearestLsbAtTheExtremesOfTheLeakage) {
   }
 }
 
-TEST(NnWeights, LeakageAboveOneHalfPerSampleIsRejectedAtCommit) {
+TEST(NnWeights, LeakageAboveOneHalfHalvesSeveralTimesPerSampleAndStillFollowsTheRealLaw) {
+  double gamma = 1.0, sigma_w = 9900;  // a = 0.99: c (1 - a) needs 6-7 doublings per sample
+  const auto cfg = config_with(gamma, sigma_w);
+  const double a = 1e-4 * gamma * sigma_w;
+  AdaptiveNnController nn;
+  auto& e = nn.estimates();
+  e.w_scaled[0] = control::kWeightMax;
+  const double w0 = weight_V(nn, 0);
+  for (int k = 1; k <= 3; ++k) {
+    nn.step(at_rest(), cfg.nn, true);
+    expect_scale_invariants(e);
+    EXPECT_NEAR(weight_V(nn, 0), w0 * std::pow(1 - a, k), 1e-6 * w0 * std::pow(1 - a, k) + k * std::ldexp(1.0, -28)) << k;
+  }
+  for (int k = 0; k < 10; ++k) nn.step(at_rest(), cfg.nn, true);
+  EXPECT_EQ(e.w_scaled[0], 0);  // 2 V (0.01)^13 is far below one LSB
+}
+
+TEST(NnWeights, LeakageOfOneOrMorePerSampleIsRejectedAtCommit) {
   auto set = params::default_params();
   set.set<ParamId::nn_gamma>(1 << 24);         // gamma = 1
-  set.set<ParamId::nn_sigma_w>(5001 << 8);     // a = 1e-4 * 1 * 5001 > 1/2
+  set.set<ParamId::nn_sigma_w>(10000 << 8);    // a = 1e-4 * 1 * 1e4 = 1: no contraction
   app::LoopConfig cfg;
   std::size_t bad = 0;
   EXPECT_EQ(app::derive_loop_config(set, cfg, bad), params::ParamStatus::inconsistent);
