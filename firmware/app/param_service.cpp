@@ -131,9 +131,11 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
       break;
     }
     case ParamCommand::discard:
+      // Gated like the writes: dropping what a tuning host staged changes the drive's state.
       r.arg = 0;
-      dirty_ = false;
       r.data = loop_.generation();
+      if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
+      dirty_ = false;
       break;
     case ParamCommand::state:
       if (q.arg0 == protocol::kStateGeneral) {

@@ -21,8 +21,8 @@
 //    other frame gets one; a STATUS ACK reports time left exactly when the session is unlocked;
 //  - a refused request leaves the active set, the staged set, the generation and the pending
 //    commit byte-identical;
-//  - while the drive is locked, a decoded write / commit / rollback / mode change is answered
-//    `locked` and changes nothing (discard, which only drops the staged writes, is not gated);
+//  - while the drive is locked, a decoded write / commit / rollback / discard / mode change is
+//    answered `locked` and changes nothing;
 //  - the active set always derives (passes validation);
 //  - a SAMPLE that is served gives exactly one COMMAND with its index and the current commit
 //    generation; heartbeats and faults decode;
@@ -259,15 +259,10 @@ class Harness {
       FUZZ_CHECK(after == before, "refused request [%02x] (status %u) changed the parameter sets", cmd, unsigned(r.status));
     if (decoded && !unlocked_before) {
       const bool gated = q.command == protocol::ParamCommand::write || q.command == protocol::ParamCommand::commit ||
-                         q.command == protocol::ParamCommand::rollback || q.command == protocol::ParamCommand::mode;
+                         q.command == protocol::ParamCommand::rollback || q.command == protocol::ParamCommand::discard ||
+                         q.command == protocol::ParamCommand::mode;
       if (gated) FUZZ_CHECK(r.status == params::ParamStatus::locked, "locked drive answered %u to command %02x", unsigned(r.status), cmd);
-      if (q.command == protocol::ParamCommand::discard) {
-        FUZZ_CHECK(after.active == before.active && after.generation == before.generation && after.pending == before.pending &&
-                       after.staged == after.active,
-                   "discard while locked did more than drop the staged writes");
-      } else {
-        FUZZ_CHECK(after == before, "command %02x changed the parameter sets while locked", cmd);
-      }
+      FUZZ_CHECK(after == before, "command %02x changed the parameter sets while locked", cmd);
     }
   }
 

@@ -150,7 +150,7 @@ TEST(WriteLockOverCan, EveryUnauthorizedWriteIsRefusedAndChangesNothing) {
     const auto staged = rig.fw->param_service().staged();
     const std::uint32_t generation = rig.fw->loop().generation();
     for (const ParamRequest& q :
-         {write_kp(0.07), simple(ParamCommand::commit), simple(ParamCommand::rollback),
+         {write_kp(0.07), simple(ParamCommand::commit), simple(ParamCommand::rollback), simple(ParamCommand::discard),
           ParamRequest{ParamCommand::mode, 0, protocol::kModeAdaptation, protocol::kAdaptationFreeze, 0},
           ParamRequest{ParamCommand::write, 0, static_cast<std::uint8_t>(ParamId::controller), 0, 0}}) {
       const auto r = rig.param(q);
@@ -166,8 +166,8 @@ TEST(WriteLockOverCan, EveryUnauthorizedWriteIsRefusedAndChangesNothing) {
     EXPECT_EQ(rig.param({ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, 0}).data,
               static_cast<std::uint32_t>(kp_raw(0.04)));
   }
-  EXPECT_EQ(refused, static_cast<int>(cases.size()) * 5);
-  std::printf("[   INFO   ] %zu ways of not being unlocked x 5 gated requests = %d refusals, active set unchanged each time\n",
+  EXPECT_EQ(refused, static_cast<int>(cases.size()) * 6);
+  std::printf("[   INFO   ] %zu ways of not being unlocked x 6 gated requests = %d refusals, active and staged sets unchanged each time\n",
               cases.size(), refused);
 }
 
