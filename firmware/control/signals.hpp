@@ -28,6 +28,6 @@ using Frequency_Hz = Q32<16>;        // reference and filter frequencies
 // sample and less) and the sigma-modification leakage never round away.
 using SigmaHat = Q64<70>;            // V s/um: +-7.8e-3, LSB 8.5e-22
 using MassHat = Q64<83>;             // V s^2/um: +-9.5e-7 (39x the drive's 2.44e-8), LSB 1.0e-25
-using VoltsWide = Q64<59>;           // phi_hat, W_hat_i, PID integrator: +-16 V, LSB 1.7e-18 V
+using VoltsWide = Q64<59>;           // phi_hat, PID integrator, W_hat_i as read out: +-16 V, LSB 1.7e-18 V
 
 }  // namespace hddservo::control

@@ -32,7 +32,7 @@ TEST(Scaling, EverySignalKeepsFourfoldHeadroomInThePaperScenarios) {
       testing_support::DoubleIntegrator plant;
       Peak x{"x_um", 128}, v{"v_um_s", 131072}, xd{"x_d_um", 128}, dxd{"dx_d_um_s", 131072}, ddxd{"ddx_d_um_s2", 5.4e8},
           e{"e_um", 128}, r{"r_um_s", 131072}, ddxr{"ddx_r_um_s2", 5.4e8}, u{"u_V", 16}, sig{"sigma_hat", 7.8e-3},
-          m{"m_hat", 9.5e-7}, phi{"phi_hat", 16}, w{"W_hat_i", 16};
+          m{"m_hat", 9.5e-7}, phi{"phi_hat", 16}, w{"W_hat_i", 2};  // W^: saturates at c 2^2 >= 2 V (nn_weights.hpp)
       double u_held = 0;
       for (int k = 0; k < 15000; ++k) {
         const std::int16_t dac = loop.step(plant.adc_counts());
