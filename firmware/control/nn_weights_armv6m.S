@@ -10,6 +10,35 @@
 #if defined(__ARM_ARCH_6M__)
     .syntax unified
     .thumb
+/* The node loop, twice: without (halve 0) and with the halving by n (halve 1; a shift by a
+ * register needs n from the stack: no low register is free). */
+    .macro node_loop halve
+1:  ldr     r0, [r6]                /* V */
+    ldm     r7!, {r1}               /* gv_j, Q14 */
+    asrs    r2, r0, #16
+    muls    r2, r1                  /* (V >> 16) gv */
+    uxth    r3, r0
+    muls    r3, r1                  /* (V & 0xffff) gv < 2^30 */
+    lsrs    r3, r3, #16
+    add     r8, r2
+    add     r8, r3                  /* inner += floor(V gv / 2^16) */
+    movs    r2, r4
+    muls    r2, r1                  /* q gv */
+    add     r2, r9
+    lsrs    r2, r5                  /* the increment */
+    adds    r0, r0, r2
+    cmp     r0, r10
+    ble     2f
+    mov     r0, r10                 /* min(., 2^30 - 1) */
+2:
+    .if \halve
+    ldr     r2, [sp, #L_HALVE]
+    asrs    r0, r2                  /* halved n times: the scale was doubled n times */
+    .endif
+    stm     r6!, {r0}
+    cmp     r7, r11
+    bne     1b
+    .endm
     .section .text.hddservo_nn_weights,"ax",%progbits
     .global hddservo_nn_weights
     .type hddservo_nn_weights, %function
@@ -73,50 +102,10 @@ hddservo_nn_weights:
     cmp     r2, #0
     bne     .Lnode1
 .Lnode0:
-    ldr     r0, [r6]                /* V */
-    ldm     r7!, {r1}               /* gv_j, Q14 */
-    asrs    r2, r0, #16
-    muls    r2, r1                  /* (V >> 16) gv */
-    uxth    r3, r0
-    muls    r3, r1                  /* (V & 0xffff) gv < 2^30 */
-    lsrs    r3, r3, #16
-    add     r8, r2
-    add     r8, r3                  /* inner += floor(V gv / 2^16) */
-    movs    r2, r4
-    muls    r2, r1                  /* q gv */
-    add     r2, r9
-    lsrs    r2, r5                  /* the increment */
-    adds    r0, r0, r2
-    cmp     r0, r10
-    ble     1f
-    mov     r0, r10                 /* min(., 2^30 - 1) */
-1:  stm     r6!, {r0}
-    cmp     r7, r11
-    bne     .Lnode0
+    node_loop 0
     b       .Lrow_end
 .Lnode1:
-    ldr     r0, [r6]
-    ldm     r7!, {r1}
-    asrs    r2, r0, #16
-    muls    r2, r1
-    uxth    r3, r0
-    muls    r3, r1
-    lsrs    r3, r3, #16
-    add     r8, r2
-    add     r8, r3
-    movs    r2, r4
-    muls    r2, r1
-    add     r2, r9
-    lsrs    r2, r5
-    adds    r0, r0, r2
-    cmp     r0, r10
-    ble     2f
-    mov     r0, r10
-2:  ldr     r2, [sp, #L_HALVE]
-    asrs    r0, r2                  /* halved n times: the scale was doubled n times */
-    stm     r6!, {r0}
-    cmp     r7, r11
-    bne     .Lnode1
+    node_loop 1
 .Lrow_end:
     /* outer += gx_i inner_i: gx <= 2^14, inner = IH 2^16 + IL, both partial products fit 32 bits */
     mov     r0, r8

@@ -298,10 +298,9 @@ HDDSERVO_INLINE constexpr std::int64_t sub_sat_fast(std::int64_t a, std::int64_t
 
 HDDSERVO_INLINE constexpr std::int32_t sat32(std::int64_t v) { return saturate_to_int32(v); }
 
-// The number of significant bits of x (0 for 0): 32 - clz(x). ARMv6-M has no CLZ (GCC calls
-// libgcc's __clzsi2): a five-step binary search there instead.
-HDDSERVO_INLINE constexpr int bit_length(std::uint32_t x) {
-#if defined(__ARM_ARCH_6M__)
+// The number of significant bits of x (0 for 0), by a five-step binary search: ARMv6-M has no
+// CLZ (GCC would call libgcc's __clzsi2). Compiled everywhere so the host tests it.
+HDDSERVO_INLINE constexpr int bit_length_by_search(std::uint32_t x) {
   int n = 0;
   if (x >= (1u << 16)) { x >>= 16; n += 16; }
   if (x >= (1u << 8)) { x >>= 8; n += 8; }
@@ -309,21 +308,13 @@ HDDSERVO_INLINE constexpr int bit_length(std::uint32_t x) {
   if (x >= (1u << 2)) { x >>= 2; n += 2; }
   if (x >= (1u << 1)) { x >>= 1; n += 1; }
   return n + static_cast<int>(x);
+}
+// 32 - clz(x): CLZ where the core has it.
+HDDSERVO_INLINE constexpr int bit_length(std::uint32_t x) {
+#if defined(__ARM_ARCH_6M__)
+  return bit_length_by_search(x);
 #else
   return x == 0 ? 0 : 32 - __builtin_clz(x);
-#endif
-}
-// The same for x < 2^16 (one step less on ARMv6-M).
-HDDSERVO_INLINE constexpr int bit_length16(std::uint32_t x) {
-#if defined(__ARM_ARCH_6M__)
-  int n = 0;
-  if (x >= (1u << 8)) { x >>= 8; n += 8; }
-  if (x >= (1u << 4)) { x >>= 4; n += 4; }
-  if (x >= (1u << 2)) { x >>= 2; n += 2; }
-  if (x >= (1u << 1)) { x >>= 1; n += 1; }
-  return n + static_cast<int>(x);
-#else
-  return bit_length(x);
 #endif
 }
 

@@ -8,6 +8,7 @@
 
 #include "control/nn_weights.hpp"
 #include "cortex_m/console.hpp"
+#include "xorshift64.hpp"
 
 namespace {
 using hddservo::control::kMaxNodes;
@@ -16,14 +17,8 @@ using hddservo::control::kWeightMax;
 using hddservo::control::NnWeightFrame;
 using hddservo::control::NnWeightRow;
 
-std::uint64_t state = 0x9E3779B97F4A7C15u;
-std::uint64_t next() {  // xorshift64*
-  state ^= state >> 12;
-  state ^= state << 25;
-  state ^= state >> 27;
-  return state * 0x2545F4914F6CDD1Du;
-}
-std::uint32_t below(std::uint32_t n) { return static_cast<std::uint32_t>(next() >> 32) % n; }
+using target_test::below;
+using target_test::next;
 
 std::int32_t weight() {
   switch (below(6)) {
@@ -48,6 +43,7 @@ NnWeightRow rows[kMaxNodesPerAxis];
 }  // namespace
 
 int main() {
+  target_test::xorshift_state = 0x9E3779B97F4A7C15u;  // this image's seed
   auto& out = cortex_m::console();
   constexpr int kCases = 3000;
   int mismatches = 0, saturated = 0;

@@ -9,19 +9,14 @@
 
 #include "control/rbf_network.hpp"
 #include "cortex_m/console.hpp"
+#include "xorshift64.hpp"
 
 namespace {
 using namespace hddservo;
 using control::detail::kFlushQ24;
 
-std::uint64_t state = 0x2545F4914F6CDD1Du;
-std::uint64_t next() {  // xorshift64*
-  state ^= state >> 12;
-  state ^= state << 25;
-  state ^= state >> 27;
-  return state * 0x2545F4914F6CDD1Du;
-}
-std::uint32_t below(std::uint32_t n) { return static_cast<std::uint32_t>(next() >> 32) % n; }
+using target_test::below;
+using target_test::next;
 
 std::int64_t pick_d() {
   const std::int64_t sign = below(2) == 0 ? -1 : 1;

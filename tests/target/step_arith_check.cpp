@@ -7,19 +7,15 @@
 
 #include "control/velocity_estimator.hpp"
 #include "cortex_m/console.hpp"
+#include "xorshift64.hpp"
 #include "fixed/mul.hpp"
 #include "fixed/trig.hpp"
 
 namespace {
 using namespace hddservo::fixed;
 
-std::uint64_t state = 0x2545F4914F6CDD1Du;
-std::uint64_t next() {  // xorshift64*
-  state ^= state >> 12;
-  state ^= state << 25;
-  state ^= state >> 27;
-  return state * 0x2545F4914F6CDD1Du;
-}
+using target_test::below;
+using target_test::next;
 // int32 operands of every magnitude, the rails and their neighbours often.
 std::int32_t operand() {
   const std::uint32_t pick = static_cast<std::uint32_t>(next() >> 59);

@@ -264,3 +264,19 @@ TEST(StepArithmetic, SinCosTogetherMatchesSeparate) {
 }
 
 }  // namespace
+
+namespace {
+// The ARMv6-M bit length (a binary search, no CLZ) against the CLZ form: 0, every power of two and
+// its neighbours, and a stride through all of uint32.
+TEST(FixedPoint, BitLengthBySearchMatchesClz) {
+  using hddservo::fixed::bit_length_by_search;
+  auto by_clz = [](std::uint32_t x) { return x == 0 ? 0 : 32 - __builtin_clz(x); };
+  EXPECT_EQ(bit_length_by_search(0), 0);
+  for (int b = 0; b < 32; ++b) {
+    const std::uint32_t p = 1u << b;
+    for (const std::uint32_t x : {p - 1, p, p + 1}) EXPECT_EQ(bit_length_by_search(x), by_clz(x)) << x;
+  }
+  for (std::uint64_t x = 0; x <= UINT32_MAX; x += 65521) EXPECT_EQ(bit_length_by_search(static_cast<std::uint32_t>(x)), by_clz(static_cast<std::uint32_t>(x)));
+  EXPECT_EQ(bit_length_by_search(UINT32_MAX), 32);
+}
+}  // namespace
