@@ -2,8 +2,11 @@
 //
 // Q32<F> holds value = raw * 2^-F in an int32_t; Q64<F> the same in an int64_t. F may be negative
 // (coarse, huge values such as sigma_m ~ 5e13) or larger than the word (tiny values such as
-// m ~ 2.4e-8 V s^2/um). Every format is a distinct type; conversions are explicit; products use
-// 64-bit intermediates; every narrowing rounds to nearest (ties away from zero) and saturates.
+// m ~ 2.4e-8 V s^2/um). Every format is a distinct type, and so is every unit (the second
+// parameter, a Dim: Q32<24, Dim<1, 0, 0, 0>> is a position in um, Q32<24> a dimensionless number);
+// conversions are explicit; products use 64-bit intermediates; every narrowing rounds to nearest
+// (ties away from zero) and saturates. The 10 kHz step's products (exact, formats and units
+// derived by the type system) are in fixed/typed.hpp.
 // Nothing here can overflow a signed integer (that would be undefined behaviour): each operation
 // either proves its range statically or clamps before narrowing. UBSan checks this in the tests.
 #pragma once
@@ -136,9 +139,25 @@ constexpr std::int64_t mul_shift_round_portable(std::int64_t a, std::int32_t b, 
 
 // --- typed formats ----------------------------------------------------------------------------
 
-template <int F>
+// The unit of a value as exponents of the base units the firmware uses: um, s, V and turns (of
+// a phase: Hz is turn/s, a rate such as lambda is 1/s). A tag only: it changes neither the layout
+// nor the generated code, it makes quantities of different units distinct types, and the unit of
+// a product is derived (DimProduct).
+template <int Um, int S, int V, int Turn>
+struct Dim {
+  static constexpr int kUm = Um;
+  static constexpr int kS = S;
+  static constexpr int kV = V;
+  static constexpr int kTurn = Turn;
+};
+using Dimensionless = Dim<0, 0, 0, 0>;
+template <class A, class B>
+using DimProduct = Dim<A::kUm + B::kUm, A::kS + B::kS, A::kV + B::kV, A::kTurn + B::kTurn>;
+
+template <int F, class D = Dimensionless>
 struct Q32 {
   static constexpr int kFracBits = F;
+  using Dimension = D;
   std::int32_t raw = 0;
 
   HDDSERVO_INLINE static constexpr Q32 from_raw(std::int32_t r) { return Q32{r}; }
@@ -149,9 +168,10 @@ struct Q32 {
   HDDSERVO_INLINE constexpr auto operator<=>(const Q32&) const = default;
 };
 
-template <int F>
+template <int F, class D = Dimensionless>
 struct Q64 {
   static constexpr int kFracBits = F;
+  using Dimension = D;
   std::int64_t raw = 0;
 
   static constexpr Q64 from_raw(std::int64_t r) { return Q64{r}; }
@@ -162,21 +182,22 @@ struct Q64 {
 };
 
 // Explicit conversion between formats: round to nearest, saturate.
-template <int To, int From>
-constexpr Q32<To> to_q32(Q32<From> v) {
-  return Q32<To>::from_raw_sat(scale_pow2(v.raw, From - To));
+// The unit is kept.
+template <int To, int From, class D>
+constexpr Q32<To, D> to_q32(Q32<From, D> v) {
+  return Q32<To, D>::from_raw_sat(scale_pow2(v.raw, From - To));
 }
-template <int To, int From>
-constexpr Q32<To> to_q32(Q64<From> v) {
-  return Q32<To>::from_raw_sat(scale_pow2(v.raw, From - To));
+template <int To, int From, class D>
+constexpr Q32<To, D> to_q32(Q64<From, D> v) {
+  return Q32<To, D>::from_raw_sat(scale_pow2(v.raw, From - To));
 }
-template <int To, int From>
-constexpr Q64<To> to_q64(Q32<From> v) {
-  return Q64<To>{scale_pow2(v.raw, From - To)};
+template <int To, int From, class D>
+constexpr Q64<To, D> to_q64(Q32<From, D> v) {
+  return Q64<To, D>{scale_pow2(v.raw, From - To)};
 }
-template <int To, int From>
-constexpr Q64<To> to_q64(Q64<From> v) {
-  return Q64<To>{scale_pow2(v.raw, From - To)};
+template <int To, int From, class D>
+constexpr Q64<To, D> to_q64(Q64<From, D> v) {
+  return Q64<To, D>{scale_pow2(v.raw, From - To)};
 }
 
 // Saturating 32-bit add and subtract: the exact sum clamped to int32 (an overflowing sum has the
@@ -241,58 +262,59 @@ HDDSERVO_INLINE constexpr std::int32_t sub_sat32(std::int32_t a, std::int32_t b)
 }
 
 // Saturating add/sub/negate within one format.
-template <int F>
-HDDSERVO_INLINE constexpr Q32<F> operator+(Q32<F> a, Q32<F> b) {
-  return Q32<F>::from_raw(add_sat32(a.raw, b.raw));
+template <int F, class D>
+HDDSERVO_INLINE constexpr Q32<F, D> operator+(Q32<F, D> a, Q32<F, D> b) {
+  return Q32<F, D>::from_raw(add_sat32(a.raw, b.raw));
 }
-template <int F>
-HDDSERVO_INLINE constexpr Q32<F> operator-(Q32<F> a, Q32<F> b) {
-  return Q32<F>::from_raw(sub_sat32(a.raw, b.raw));
+template <int F, class D>
+HDDSERVO_INLINE constexpr Q32<F, D> operator-(Q32<F, D> a, Q32<F, D> b) {
+  return Q32<F, D>::from_raw(sub_sat32(a.raw, b.raw));
 }
-template <int F>
-HDDSERVO_INLINE constexpr Q32<F> operator-(Q32<F> a) {
-  return Q32<F>::from_raw(a.raw == kInt32Min ? kInt32Max : -a.raw);
+template <int F, class D>
+HDDSERVO_INLINE constexpr Q32<F, D> operator-(Q32<F, D> a) {
+  return Q32<F, D>::from_raw(a.raw == kInt32Min ? kInt32Max : -a.raw);
 }
-template <int F>
-constexpr Q64<F> operator+(Q64<F> a, Q64<F> b) {
-  return Q64<F>{add_sat(a.raw, b.raw)};
+template <int F, class D>
+constexpr Q64<F, D> operator+(Q64<F, D> a, Q64<F, D> b) {
+  return Q64<F, D>{add_sat(a.raw, b.raw)};
 }
-template <int F>
-constexpr Q64<F> operator-(Q64<F> a, Q64<F> b) {
-  return Q64<F>{sub_sat(a.raw, b.raw)};
-}
-
-template <int F>
-constexpr Q64<F> operator-(Q64<F> a) {
-  return Q64<F>{a.raw == kInt64Min ? kInt64Max : -a.raw};
+template <int F, class D>
+constexpr Q64<F, D> operator-(Q64<F, D> a, Q64<F, D> b) {
+  return Q64<F, D>{sub_sat(a.raw, b.raw)};
 }
 
-// Product of two 32-bit formats into a chosen format: exact 64-bit product, one rounding.
-template <int To, int A, int B>
-constexpr Q32<To> mul(Q32<A> a, Q32<B> b) {
-  return Q32<To>::from_raw_sat(scale_pow2(std::int64_t{a.raw} * b.raw, A + B - To));
+template <int F, class D>
+constexpr Q64<F, D> operator-(Q64<F, D> a) {
+  return Q64<F, D>{a.raw == kInt64Min ? kInt64Max : -a.raw};
 }
-template <int To, int A, int B>
-constexpr Q64<To> mul_wide(Q32<A> a, Q32<B> b) {
-  return Q64<To>{scale_pow2(std::int64_t{a.raw} * b.raw, A + B - To)};
+
+// Product of two 32-bit formats into a chosen format: exact 64-bit product, one rounding. The
+// general (commit-time, test) form: any shift, saturating; the step's products are fixed/typed.hpp.
+template <int To, int A, class DA, int B, class DB>
+constexpr Q32<To, DimProduct<DA, DB>> mul(Q32<A, DA> a, Q32<B, DB> b) {
+  return Q32<To, DimProduct<DA, DB>>::from_raw_sat(scale_pow2(std::int64_t{a.raw} * b.raw, A + B - To));
+}
+template <int To, int A, class DA, int B, class DB>
+constexpr Q64<To, DimProduct<DA, DB>> mul_wide(Q32<A, DA> a, Q32<B, DB> b) {
+  return Q64<To, DimProduct<DA, DB>>{scale_pow2(std::int64_t{a.raw} * b.raw, A + B - To)};
 }
 // Wide value times 32-bit value, exact 96-bit product, one rounding. Requires A + B - To in [0, 94].
-template <int To, int A, int B>
-constexpr Q64<To> mul_wide(Q64<A> a, Q32<B> b) {
+template <int To, int A, class DA, int B, class DB>
+constexpr Q64<To, DimProduct<DA, DB>> mul_wide(Q64<A, DA> a, Q32<B, DB> b) {
   static_assert(A + B - To >= 0 && A + B - To <= 94, "mul_wide: result format out of reach");
-  return Q64<To>{mul_shift_round(a.raw, b.raw, A + B - To)};
+  return Q64<To, DimProduct<DA, DB>>{mul_shift_round(a.raw, b.raw, A + B - To)};
 }
 
-template <int F>
-HDDSERVO_INLINE constexpr Q32<F> clamp(Q32<F> v, Q32<F> lo, Q32<F> hi) {
+template <int F, class D>
+HDDSERVO_INLINE constexpr Q32<F, D> clamp(Q32<F, D> v, Q32<F, D> lo, Q32<F, D> hi) {
   return v.raw < lo.raw ? lo : (hi.raw < v.raw ? hi : v);
 }
-template <int F>
-constexpr Q64<F> clamp(Q64<F> v, Q64<F> lo, Q64<F> hi) {
+template <int F, class D>
+constexpr Q64<F, D> clamp(Q64<F, D> v, Q64<F, D> lo, Q64<F, D> hi) {
   return v < lo ? lo : (hi < v ? hi : v);
 }
-template <int F>
-constexpr Q32<F> abs_sat(Q32<F> v) {
+template <int F, class D>
+constexpr Q32<F, D> abs_sat(Q32<F, D> v) {
   return v.raw < 0 ? -v : v;
 }
 

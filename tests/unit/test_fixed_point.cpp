@@ -3,11 +3,13 @@
 
 #include <cstdint>
 #include <random>
+#include <type_traits>
 
 #include "control/velocity_estimator.hpp"
 #include "fixed/mul.hpp"
 #include "fixed/q.hpp"
 #include "fixed/trig.hpp"
+#include "fixed/typed.hpp"
 
 namespace {
 using namespace hddservo::fixed;
@@ -278,5 +280,133 @@ TEST(FixedPoint, BitLengthBySearchMatchesClz) {
   }
   for (std::uint64_t x = 0; x <= UINT32_MAX; x += 65521) EXPECT_EQ(bit_length_by_search(static_cast<std::uint32_t>(x)), by_clz(static_cast<std::uint32_t>(x)));
   EXPECT_EQ(bit_length_by_search(UINT32_MAX), 32);
+}
+}  // namespace
+
+// --- fixed/typed.hpp: the step's typed products -----------------------------------------------
+
+namespace {
+using namespace hddservo::fixed;
+
+using Um = Dim<1, 0, 0, 0>;
+using UmS = Dim<1, -1, 0, 0>;
+using PerS = Dim<0, -1, 0, 0>;
+using V = Dim<0, 0, 1, 0>;
+using VsUm = Dim<-1, 1, 1, 0>;
+using Pos = Q32<24, Um>;
+using Vel = Q32<14, UmS>;
+using Rate = Q32<16, PerS>;
+using Volt = Q32<27, V>;
+using Kgain = Q32<38, VsUm>;
+using Sigma = Q64<70, VsUm>;
+
+// The format and the unit of a product are derived; the narrowing names its target.
+static_assert(std::is_same_v<Product<Rate, Pos>, Acc64<40, UmS>>, "1/s (Q16) x um (Q24) = um/s in Q40");
+static_assert(std::is_same_v<Product<Kgain, Vel>, Acc64<52, V>>, "V s/um (Q38) x um/s (Q14) = V in Q52");
+static_assert(std::is_same_v<decltype(mul_hi(Sigma{}, Vel{})), Acc64<70 + 14 - 32, V>>, "the top 64 bits: Q52");
+static_assert(std::is_same_v<decltype(round_to<Volt>(Product<Kgain, Vel>{})), Acc64<27, V>>);
+static_assert(std::is_same_v<decltype(round_sat<Vel>(Product<Rate, Pos>{})), Vel>);
+static_assert(std::is_same_v<decltype(floor_to<Volt>(Q64<59, V>{})), Acc64<27, V>>);
+static_assert(sizeof(Pos) == 4 && sizeof(Acc64<40, UmS>) == 8 && sizeof(Gain<Pos, Volt>) == sizeof(ScaledGain));
+// Distinct units are distinct types, in the same format too.
+static_assert(!std::is_same_v<Q32<24, Um>, Q32<24>>);
+static_assert(!std::is_same_v<Q32<16, PerS>, Q32<16, Dim<0, -1, 0, 1>>>);
+// What does not compile: a wrong unit, a target not coarser, a shift beyond the primitive's
+// range, a narrowing before the rounding, adding different units.
+template <class To, class V>
+concept Rounds = requires(V v) { round_to<To>(v); };
+static_assert(Rounds<Vel, Product<Rate, Pos>>);
+static_assert(!Rounds<Volt, Product<Rate, Pos>>, "um/s does not round into V");
+static_assert(!Rounds<Q32<40, UmS>, Product<Rate, Pos>>, "no shift: not a rounding");
+static_assert(!Rounds<Q32<-30, UmS>, Product<Rate, Pos>>, "a shift of 70: beyond round_shift");
+template <class To, class V>
+concept NarrowsSat = requires(V v) { narrow_sat<To>(v); };
+static_assert(NarrowsSat<Volt, Acc64<27, V>>);
+static_assert(!NarrowsSat<Volt, Acc64<52, V>>, "round to Q27 first");
+template <class A, class B>
+concept Adds = requires(A a, B b) { a + b; };
+static_assert(Adds<Acc64<27, V>, Acc64<27, V>>);
+static_assert(!Adds<Acc64<27, V>, Acc64<27, Um>>);
+static_assert(!Adds<Acc64<27, V>, Acc64<28, V>>);
+static_assert(!Adds<Pos, Q32<24>>);
+template <class Q>
+concept HasOne = requires { one<Q>(); };
+static_assert(HasOne<Q32<30>> && !HasOne<Q32<31>>);
+
+// Exact round(n / 2^s), ties toward +inf (round_shift's rounding), floor(n / 2^s).
+i128 round_up_ties(i128 n, int s) {
+  const i128 d = i128{1} << s;
+  const i128 m = n + d / 2;
+  return m >= 0 ? m / d : -((-m + d - 1) / d);
+}
+i128 floor_div(i128 n, int s) {
+  const i128 d = i128{1} << s;
+  return n >= 0 ? n / d : -((-n + d - 1) / d);
+}
+// Any int32, small magnitudes as often as large ones.
+std::int32_t random32(std::mt19937_64& rng) { return static_cast<std::int32_t>(static_cast<std::int64_t>(rng()) >> (32 + rng() % 32)); }
+
+TEST(TypedProducts, ProductsAndRoundingAgainstExact) {
+  std::mt19937_64 rng(14);
+  for (int n = 0; n < 1'000'000; ++n) {
+    const std::int32_t a = n < 16 ? (n & 1 ? INT32_MIN : INT32_MAX) : random32(rng);
+    const std::int32_t b = n < 16 ? (n & 2 ? INT32_MIN : INT32_MAX) : random32(rng);
+    const auto p = Rate::from_raw(a) * Pos::from_raw(b);
+    ASSERT_EQ(i128{p.raw}, i128{a} * b);
+    const i128 exact = round_up_ties(i128{a} * b, 40 - 14);
+    ASSERT_EQ(i128{round_to<Vel>(p).raw}, exact) << a << " * " << b;
+    ASSERT_EQ(i128{round_sat<Vel>(p).raw}, clamp32(exact)) << a << " * " << b;
+    ASSERT_EQ(round_sat<Vel>(p).raw, sat32(mul_round<16 + 24 - 14>(a, b)));  // the expression it replaces
+    // A 64-bit state times a 32-bit value: floor of the exact 96-bit product, then one rounding.
+    const auto s = static_cast<std::int64_t>(rng()) >> (rng() % 40);
+    const auto hi = mul_hi(Sigma::from_raw(s), Vel::from_raw(a));
+    ASSERT_EQ(i128{hi.raw}, floor_div(i128{s} * a, 32)) << s << " * " << a;
+    ASSERT_EQ(i128{round_to<Volt>(hi).raw}, round_up_ties(i128{s} * a, 70 + 14 - 27)) << s << " * " << a;
+    const std::int32_t m = a < 0 ? (a == INT32_MIN ? INT32_MAX : -a) : a;
+    ASSERT_EQ(i128{mul_hi_nonnegative(Acc64<40, V>::from_raw(s), Q32<31>::from_raw(m)).raw}, floor_div(i128{s} * m, 32));
+    ASSERT_EQ(i128{floor_to<Volt>(Q64<59, V>::from_raw(s)).raw}, floor_div(s, 32));
+    const Acc64<27, V> w = Acc64<27, V>::from_raw(s);
+    ASSERT_EQ(i128{narrow_sat<Volt>(w).raw}, clamp32(s));
+    ASSERT_EQ(narrow_in_range<Volt>(Acc64<27, V>::from_raw(b)).raw, b);
+    ASSERT_EQ((narrow_in_range<Q64<27, V>>(w).raw), s);
+    const std::int32_t g = static_cast<std::int32_t>(rng() % ((1u << 30) + 1));  // a Gaussian in Q30
+    ASSERT_EQ(i128{round_narrow32<Q32<14>>(Q32<30>::from_raw(g)).raw}, round_up_ties(g, 16)) << g;
+    ASSERT_EQ(magnitude(Vel::from_raw(a)).raw, static_cast<std::uint32_t>(a < 0 ? -i128{a} : i128{a}));
+    ASSERT_EQ(add_in_range(Pos::from_raw(a >> 1), Pos::from_raw(b >> 1)).raw, (a >> 1) + (b >> 1));
+    const auto t = static_cast<std::int64_t>(rng());
+    ASSERT_EQ(i128{add_sat_fast(Sigma::from_raw(t), Acc64<70, VsUm>::from_raw(s)).raw}, clamp64(i128{t} + s));
+    ASSERT_EQ(i128{sub_sat_fast(Sigma::from_raw(t), Acc64<70, VsUm>::from_raw(s)).raw}, clamp64(i128{t} - s));
+  }
+  EXPECT_EQ(magnitude(Vel::min()).raw, 1u << 31);
+  EXPECT_EQ(add_sat_fast(Sigma::max(), Acc64<70, VsUm>::from_raw(1)).raw, INT64_MAX);
+  EXPECT_EQ(sub_sat_fast(Sigma::min(), Acc64<70, VsUm>::from_raw(1)).raw, INT64_MIN);
+  EXPECT_EQ(sub_sat_fast(Acc64<70, VsUm>::from_raw(INT64_MIN), Acc64<70, VsUm>::from_raw(1)).raw, INT64_MIN);
+  EXPECT_EQ(one<Q32<30>>().raw, 1 << 30);
+}
+
+// The typed gains are the ScaledGain / WideGain primitives on the raw values, against the general
+// (exact, saturating) ScaledGain::apply.
+TEST(TypedProducts, TypedGainsAreTheirPrimitives) {
+  std::mt19937_64 rng(1414);
+  for (int n = 0; n < 300'000; ++n) {
+    ScaledGain sg;
+    if (!make_scaled_gain((rng() >> 33) | 1u, static_cast<int>(rng() % 140) - 40, sg)) continue;
+    Gain<Pos, Q64<59, V>> g;
+    g = sg;
+    WideGainOf<Sigma, Sigma> w;
+    w = WideGain::from(sg);
+    const std::int32_t v = random32(rng);
+    ASSERT_EQ(apply(g, Pos::from_raw(v)).raw, sg.apply(v));
+    ASSERT_EQ(apply(g, magnitude(Pos::from_raw(v))).raw, sg.apply(magnitude(Pos::from_raw(v)).raw));
+    const auto s = static_cast<std::int64_t>(rng()) >> (rng() % 63);
+    ASSERT_EQ(apply(w, Sigma::from_raw(s)).raw, sg.apply(s));
+    Gain<Code16, Pos> adc;
+    adc = sg;
+    const std::int32_t code = static_cast<std::int32_t>(rng() % 65536) - 32768;
+    ASSERT_EQ(apply_sat(adc, code).raw, saturate_to_int32(sg.apply(code)));
+    Gain<Volt, Code16> dac;
+    dac = sg;
+    ASSERT_EQ(apply_sat(dac, Volt::from_raw(v)), saturate_to_int16(sg.apply(v)));
+  }
 }
 }  // namespace
