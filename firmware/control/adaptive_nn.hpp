@@ -21,6 +21,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/control_input.hpp"
 #include "control/nn_weights.hpp"
 #include "control/rbf_network.hpp"
 #include "control/signals.hpp"
@@ -72,14 +73,6 @@ struct AdaptiveNnSignals {
   Volts u_unsaturated{};
   Volts u{};
   Volts friction_term{};  // (W^ . S + phi^) sw
-};
-
-struct ControlInput {
-  Position_um x{};
-  Velocity_um_s v{};
-  Position_um x_d{};
-  Velocity_um_s dx_d{};
-  Accel_um_s2 ddx_d{};
 };
 
 class AdaptiveNnController {

@@ -11,7 +11,7 @@
 // (-k r = -k (de + lambda e)) plus an integrator: the same crossover, a fair comparison.
 #pragma once
 
-#include "control/adaptive_nn.hpp"  // ControlInput
+#include "control/control_input.hpp"
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
 
