@@ -104,8 +104,8 @@ constexpr Real kSqrtLog2e = real_of(1.20112240878644980_dec, 62);
 // One RBF axis: d' = (value - c_i) * scale in Q24, scale = mantissa 2^-shift (extra_exp2 moves
 // the value's format to Q24), offset_i = 2^(shift-1) - c_i mantissa. The step's bounds need
 // shift in [1, 60] and |offset_i| < 2^62 (both always hold within the parameter ranges).
-template <int F, std::size_t N>
-bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixed::Q32<F>, N>& centres,
+template <int F, class D, std::size_t N>
+bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixed::Q32<F, D>, N>& centres,
                control::RbfAxis& axis) {
   ScaledGain g;
   if (!to_gain(scale, extra_exp2, g) || g.shift < 1 || g.shift > 60) return false;
@@ -175,7 +175,7 @@ HDDSERVO_PART void derive_reference(const ParamSet& set, control::ReferenceConfi
   // The acceleration must stay inside the Q2 range of ddx_d (5.4e8 um/s^2).
   check.require<ParamId::ref_freq>(to_integer(amplitude * omega * omega, 0, fixed::kInt32Max >> 2, acc_amp));
   ref.velocity_amplitude = control::Velocity_um_s::from_raw(static_cast<std::int32_t>(vel_amp));
-  ref.accel_amplitude = control::Q32<0>::from_raw(static_cast<std::int32_t>(acc_amp));
+  ref.accel_amplitude = control::AccelAmplitude_um_s2::from_raw(static_cast<std::int32_t>(acc_amp));
 }
 
 // Velocity estimator: a = 1 - exp(-2 pi f_c T).
@@ -245,7 +245,7 @@ bool derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
 HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn, Checker& check) {
   const Real T = kSamplePeriod_s;
   nn.lambda = control::Rate_per_s::from_raw(set.get<ParamId::nn_lambda>());
-  nn.k = control::Q32<38>::from_raw(set.get<ParamId::nn_k>());
+  nn.k = control::Gain_V_s_per_um::from_raw(set.get<ParamId::nn_k>());
   const Real Tk_sigma = T * param_real<ParamId::nn_k_sigma>(set);
   const Real Tk_m = T * param_real<ParamId::nn_k_m>(set);
   const Real Tk_phi = T * param_real<ParamId::nn_k_phi>(set);
@@ -277,8 +277,8 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
 }
 
 HDDSERVO_PART void derive_pid(const ParamSet& set, control::PidConfig& pid, Checker& check) {
-  pid.kp = control::Q32<28>::from_raw(set.get<ParamId::pid_kp>());
-  pid.kd = control::Q32<38>::from_raw(set.get<ParamId::pid_kd>());
+  pid.kp = control::Gain_V_per_um::from_raw(set.get<ParamId::pid_kp>());
+  pid.kd = control::Gain_V_s_per_um::from_raw(set.get<ParamId::pid_kd>());
   check.require<ParamId::pid_ki>(to_gain(kSamplePeriod_s * param_real<ParamId::pid_ki>(set), 59 - 24, pid.integral_gain));
   pid.integrator_limit = control::VoltsWide::from_raw(std::int64_t{set.get<ParamId::pid_integrator_limit>()} << 32);
 }

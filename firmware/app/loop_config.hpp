@@ -15,8 +15,8 @@ namespace hddservo::app {
 enum class ControllerMode : std::uint8_t { off = 0, pid = 1, adaptive_nn = 2 };
 
 struct IoConfig {
-  fixed::ScaledGain adc_to_position;  // ADC counts -> x in Q24 um
-  fixed::ScaledGain volts_to_dac;     // u in Q27 V -> DAC counts
+  fixed::Gain<fixed::Code16, control::Position_um> adc_to_position;  // ADC counts -> x
+  fixed::Gain<control::Volts, fixed::Code16> volts_to_dac;           // u -> DAC counts
 };
 
 // The fields ServoLoop::step() reads itself come first: ARMv6-M loads reach 124 bytes from a base

@@ -1,6 +1,6 @@
 #include "app/servo_loop.hpp"
 
-#include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::app {
 
@@ -66,8 +66,7 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   }
   // The controller input is formed from locals (no ReferenceSample copy, no zero-fill of the
   // struct first: GCC clears a default-initialised one with memset).
-  const control::Position_um x =
-      control::Position_um::from_raw_sat(fixed::apply_to_product(c.io.adc_to_position, fixed::smul_16x32(counts, c.io.adc_to_position.mantissa)));
+  const control::Position_um x = fixed::apply_sat(c.io.adc_to_position, counts);
   if (!started_) [[unlikely]] {
     velocity_.reset(x);
     started_ = true;
@@ -91,7 +90,7 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
     u = nn_.step(in, c.nn, adapt_.load(std::memory_order_acquire));
     r = nn_.signals().r;
   }
-  const std::int16_t dac = fixed::apply32_sat16(c.io.volts_to_dac, u.raw);
+  const std::int16_t dac = fixed::apply_sat(c.io.volts_to_dac, u);
 
   SampleRecord& rec = last_;
   rec.index = index_;

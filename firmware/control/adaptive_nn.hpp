@@ -26,25 +26,26 @@
 #include "control/rbf_network.hpp"
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::control {
 
 struct AdaptiveNnConfig {
   Rate_per_s lambda{};
-  Q32<38> k{};                    // V s/um
-  fixed::WideGain sigma_gain;     // v r (Q28)        -> sigma^ (Q70): T k_sigma
-  fixed::WideGain sigma_leak;     // sigma^           -> sigma^: T k_sigma sigma_sigma
-  fixed::WideGain mass_gain;      // ddx_r r (Q16)    -> m^ (Q83): T k_m
-  fixed::WideGain mass_leak;      // T k_m sigma_m
-  fixed::ScaledGain phi_gain;     // |r| (Q14)        -> phi^ (Q59): T k_phi
-  fixed::WideGain phi_leak;       // T k_phi sigma_phi
+  Gain_V_s_per_um k{};
+  fixed::WideGainOf<fixed::Product<Velocity_um_s, Velocity_um_s>, SigmaHat> sigma_gain;  // v r -> sigma^: T k_sigma
+  fixed::WideGainOf<SigmaHat, SigmaHat> sigma_leak;                                      // T k_sigma sigma_sigma
+  fixed::WideGainOf<fixed::Product<Accel_um_s2, Velocity_um_s>, MassHat> mass_gain;      // ddx_r r -> m^: T k_m
+  fixed::WideGainOf<MassHat, MassHat> mass_leak;                                         // T k_m sigma_m
+  fixed::Gain<Velocity_um_s, VoltsWide> phi_gain;                                        // |r| -> phi^: T k_phi
+  fixed::WideGainOf<VoltsWide, VoltsWide> phi_leak;                                      // T k_phi sigma_phi
   VoltsWide phi_max{fixed::kInt64Max};  // projection bound of phi^ (departure from eq. 17, docs/control.md)
   fixed::ScaledGain weight_gain;  // |r| (Q14) gx gv (Q14 each) -> scaled weight V (nn_weights.hpp): T gamma 2^-14
   std::uint32_t weight_decay = 0;  // round((1 - T gamma sigma_w) 2^32) in [1, 2^32), 0 = no leakage (below 2^-33 per sample)
   std::uint32_t weight_growth = 1u << 30;  // 1 / (1 - T gamma sigma_w) = weight_growth 2^(weight_growth_shift - 30),
   std::int32_t weight_growth_shift = 0;    //   weight_growth in [2^30, 2^31), the shift in [0, 31]
   bool pure_sign = false;         // Phi == 0
-  fixed::ScaledGain inv_boundary; // r (Q14) -> r / Phi (Q30)
+  fixed::Gain<Velocity_um_s, Unit> inv_boundary;  // r -> r / Phi
   Volts u_max{};                  // DAC range
   RbfConfig rbf;
 };
@@ -58,12 +59,11 @@ struct AdaptiveNnEstimates {
   std::array<std::int32_t, kMaxNodes> w_scaled{};
   std::uint32_t w_scale = 1u << 31;     // c in [1/2, 1), Q32
   std::int32_t w_scale_inv = 1 << 30;   // 1 / c in (1, 2], Q29: the integer nearest 2^61 / w_scale
-  // W^_i in Q59 (telemetry, tests, the host tools; not used by the step).
+  // W^_i in Q59 (telemetry, tests, the host tools; not used by the step): V 2^-28 times c in Q31.
   VoltsWide w_hat(std::size_t i) const {
-    return VoltsWide::from_raw(static_cast<std::int64_t>(fixed::smul(w_scaled[i], static_cast<std::int32_t>(w_scale >> 1))));
+    return fixed::narrow_in_range<VoltsWide>(ScaledWeight::from_raw(w_scaled[i]) * Q32<31>::from_raw(static_cast<std::int32_t>(w_scale >> 1)));
   }
 };
-static_assert(kWeightFrac == 28, "w_hat(): V (c / 2) is W^ in Q59 exactly when W^ = c V 2^-28");
 
 // What one sample computed, for telemetry, replay and the twin comparison.
 struct AdaptiveNnSignals {
@@ -86,35 +86,36 @@ class AdaptiveNnController {
 
   // One sample: returns the saturated command; with adapt == false the estimates stay frozen.
   Volts step(const ControlInput& in, const AdaptiveNnConfig& c, bool adapt = true) {
-    using fixed::mul_round;
+    using fixed::round_sat;
+    using fixed::round_to;
     const Position_um e = in.x - in.x_d;
     const Velocity_um_s de = in.v - in.dx_d;
-    const Velocity_um_s r = de + Velocity_um_s::from_raw(fixed::sat32(mul_round<16 + 24 - 14>(c.lambda.raw, e.raw)));
-    const Accel_um_s2 ddx_r = in.ddx_d - Accel_um_s2::from_raw(fixed::sat32(mul_round<16 + 14 - 2>(c.lambda.raw, de.raw)));
+    const Velocity_um_s r = de + round_sat<Velocity_um_s>(c.lambda * e);
+    const Accel_um_s2 ddx_r = in.ddx_d - round_sat<Accel_um_s2>(c.lambda * de);
     evaluate_rbf_axes(c.rbf, in.x, in.v, gx_, gv_);
 
     // W^ . S and (if adapting) the weight update, in one pass over the nodes.
-    const auto abs_r = static_cast<std::uint32_t>(r.raw < 0 ? -std::int64_t{r.raw} : std::int64_t{r.raw});
-    const std::int64_t ws_q27 = weights_pass(c, abs_r, adapt);
+    const fixed::Magnitude<Velocity_um_s> abs_r = fixed::magnitude(r);
+    const auto ws = fixed::WideOf<Volts>::from_raw(weights_pass(c, abs_r, adapt));
     // The bound W^ . S + phi^ in V, clamped to the Q27 range (+-16 V, far beyond any DAC).
-    const std::int32_t bound_q27 = fixed::sat32(ws_q27 + (est_.phi_hat.raw >> 32));
+    const Volts bound = fixed::narrow_sat<Volts>(ws + fixed::floor_to<Volts>(est_.phi_hat));
 
-    std::int32_t sw = 0;  // Q30
+    Unit sw{};
     if (c.pure_sign) {
-      sw = r.raw > 0 ? (1 << 30) : (r.raw < 0 ? -(1 << 30) : 0);
+      sw = r.raw > 0 ? fixed::one<Unit>() : (r.raw < 0 ? -fixed::one<Unit>() : Unit{});
     } else {
-      const std::int64_t ratio = fixed::apply32(c.inv_boundary, r.raw);
-      sw = static_cast<std::int32_t>(ratio > (1 << 30) ? (1 << 30) : (ratio < -(1 << 30) ? -(1 << 30) : ratio));
+      constexpr auto kOne = fixed::WideOf<Unit>::from_raw(fixed::one<Unit>().raw);
+      sw = fixed::narrow_in_range<Unit>(fixed::clamp_symmetric(fixed::apply(c.inv_boundary, r), kOne));
     }
-    const std::int64_t friction_q27 = mul_round<30>(bound_q27, sw);  // |.| <= |bound|
+    const fixed::WideOf<Volts> friction = round_to<Volts>(bound * sw);  // |.| <= |bound|
 
     // Each term is below 2^38 in Q27: the sum cannot overflow. sigma^ v and m^ ddx_r are the exact
     // 96-bit products, rounded once (floor(sigma^ v / 2^32) keeps everything the rounding needs).
-    std::int64_t u_q27 = -mul_round<38 + 14 - 27>(c.k.raw, r.raw);
-    u_q27 += fixed::round_shift<70 + 14 - 27 - 32>(fixed::mulhi_64x32_signed(est_.sigma_hat.raw, in.v.raw));
-    u_q27 += fixed::round_shift<83 + 2 - 27 - 32>(fixed::mulhi_64x32_signed(est_.m_hat.raw, ddx_r.raw));
-    u_q27 -= friction_q27;
-    const Volts u_unsat = Volts::from_raw_sat(u_q27);
+    fixed::WideOf<Volts> u_sum = -round_to<Volts>(c.k * r);
+    u_sum += round_to<Volts>(fixed::mul_hi(est_.sigma_hat, in.v));
+    u_sum += round_to<Volts>(fixed::mul_hi(est_.m_hat, ddx_r));
+    u_sum -= friction;
+    const Volts u_unsat = fixed::narrow_sat<Volts>(u_sum);
     const Volts u = fixed::clamp(u_unsat, -c.u_max, c.u_max);
 
     sig_.e = e;
@@ -122,19 +123,19 @@ class AdaptiveNnController {
     sig_.ddx_r = ddx_r;
     sig_.u_unsaturated = u_unsat;
     sig_.u = u;
-    sig_.friction_term = Volts::from_raw(static_cast<std::int32_t>(friction_q27));
+    sig_.friction_term = fixed::narrow_in_range<Volts>(friction);
 
     if (adapt) {
       using fixed::add_sat_fast;
-      using fixed::apply_wide;
+      using fixed::apply;
       using fixed::sub_sat_fast;
-      const std::int64_t v_r = fixed::smul(in.v.raw, r.raw);   // Q28
-      const std::int64_t a_r = fixed::smul(ddx_r.raw, r.raw);  // Q16
+      const auto v_r = in.v * r;
+      const auto a_r = ddx_r * r;
       auto& est = est_;
-      est.sigma_hat.raw = sub_sat_fast(est.sigma_hat.raw, add_sat_fast(apply_wide(c.sigma_gain, v_r), apply_wide(c.sigma_leak, est.sigma_hat.raw)));
-      est.m_hat.raw = sub_sat_fast(est.m_hat.raw, add_sat_fast(apply_wide(c.mass_gain, a_r), apply_wide(c.mass_leak, est.m_hat.raw)));
-      const std::int64_t phi_next = add_sat_fast(est.phi_hat.raw, sub_sat_fast(fixed::apply_u32(c.phi_gain, abs_r), apply_wide(c.phi_leak, est.phi_hat.raw)));
-      est.phi_hat.raw = phi_next > c.phi_max.raw ? c.phi_max.raw : phi_next;  // projection onto [0, phi_max] (the leakage keeps phi^ >= 0)
+      est.sigma_hat = sub_sat_fast(est.sigma_hat, add_sat_fast(apply(c.sigma_gain, v_r), apply(c.sigma_leak, est.sigma_hat)));
+      est.m_hat = sub_sat_fast(est.m_hat, add_sat_fast(apply(c.mass_gain, a_r), apply(c.mass_leak, est.m_hat)));
+      const VoltsWide phi_next = add_sat_fast(est.phi_hat, sub_sat_fast(apply(c.phi_gain, abs_r), apply(c.phi_leak, est.phi_hat)));
+      est.phi_hat = fixed::at_most(phi_next, c.phi_max);  // projection onto [0, phi_max] (the leakage keeps phi^ >= 0)
     }
     return u;
   }
@@ -155,12 +156,17 @@ class AdaptiveNnController {
   //               q = 2^17 - 1, s = 1.
   // The Gaussians enter the pass in Q14 (round(g / 2^16) of the Q30 values), the dot product per
   // node as floor(V gv / 2^16): the pass's rounding is below 2^-26 V per node.
-  std::int64_t weights_pass(const AdaptiveNnConfig& c, std::uint32_t abs_r, bool adapt) {
+  // The scale, its inverse and the increments are integers of the scaled representation, not Q
+  // formats of a quantity: they stay raw.
+  // Returns the raw Q27 value: the function is out of line, and AAPCS returns an 8-byte struct
+  // through memory, an int64 in two registers.
+  std::int64_t weights_pass(const AdaptiveNnConfig& c, fixed::Magnitude<Velocity_um_s> abs_r, bool adapt) {
     auto& est = est_;
     auto& gv14 = gv14_;
     auto& rows = rows_;
-    for (std::int32_t j = 0; j < c.rbf.nv; ++j) gv14[static_cast<std::size_t>(j)] = round_q30_to_q14(gv_[static_cast<std::size_t>(j)].raw);
-    for (std::int32_t i = 0; i < c.rbf.nx; ++i) rows[static_cast<std::size_t>(i)].gx = round_q30_to_q14(gx_[static_cast<std::size_t>(i)].raw);  // the dot-only path needs them too
+    // The frame holds raw Q14 (the assembly's interface); the Gaussians are in [0, 1]: no overflow.
+    for (std::int32_t j = 0; j < c.rbf.nv; ++j) gv14[static_cast<std::size_t>(j)] = fixed::round_narrow32<Gaussian14>(gv_[static_cast<std::size_t>(j)]).raw;
+    for (std::int32_t i = 0; i < c.rbf.nx; ++i) rows[static_cast<std::size_t>(i)].gx = fixed::round_narrow32<Gaussian14>(gx_[static_cast<std::size_t>(i)]).raw;  // the dot-only path needs them too
     NnWeightFrame f;
     f.rows = rows.data();
     f.gv = gv14.data();
@@ -214,16 +220,15 @@ class AdaptiveNnController {
         est.w_scale = next_scale;
         est.w_scale_inv = inv;
       }
-      prepare_increments(c, abs_r, static_cast<std::uint32_t>(inv), halve, f.nx, rows.data());
+      prepare_increments(c, abs_r.raw, static_cast<std::uint32_t>(inv), halve, f.nx, rows.data());
       f.halve = halve > 31 ? 31 : halve;  // V >> 32 would be V >> 31: 0 (or -1) either way
       outer = nn_weights(est.w_scaled.data(), f);
     }
-    // sum V gx gv 2^-16 (units 2^-40 V of c V) times c = scale 2^-32: floor(outer (scale / 2)
-    // 2^-32) is in 2^-39 V, rounded to Q27.
-    return fixed::round_shift<39 - 27>(fixed::mulhi_64x32(outer, static_cast<std::int32_t>(scale >> 1)));
+    // sum V gx gv 2^-16 (volts once times c) times c = scale 2^-32 (c / 2 in Q31: non-negative),
+    // the top 64 bits, rounded to Q27.
+    const Q32<31> half_scale = Q32<31>::from_raw(static_cast<std::int32_t>(scale >> 1));
+    return fixed::round_to<Volts>(fixed::mul_hi_nonnegative(WeightSum::from_raw(outer), half_scale)).raw;
   }
-
-  static std::int32_t round_q30_to_q14(std::int32_t g30) { return (g30 + (1 << 15)) >> 16; }
 
   // The per-row increment mantissas and shifts (see weights_pass).
   static void prepare_increments(const AdaptiveNnConfig& c, std::uint32_t abs_r, std::uint32_t inv_q29, int halve,

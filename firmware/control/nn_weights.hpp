@@ -30,12 +30,23 @@
 
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::control {
 
 inline constexpr int kWeightFrac = 28;                      // W^ = c V 2^-28 V
 inline constexpr std::int32_t kWeightMax = (1 << 30) - 1;   // V saturates here (ARMv7-M: SSAT #31)
-inline constexpr std::int32_t kGaussianOne16 = 1 << 14;     // the Gaussians in the pass are Q14
+inline constexpr int kGaussianFrac = 14;                    // the Gaussians in the pass are Q14
+inline constexpr std::int32_t kGaussianOne16 = 1 << kGaussianFrac;
+inline constexpr int kDotTermShift = 16;                    // dot_term: floor(V g / 2^16)
+
+// The pass's quantities as types, for the C++ around it (adaptive_nn.hpp). The pass itself and
+// its frame stay raw integers: the frame is the assembly's interface, and a scaled weight times
+// its shared scale is not a Q format of its own.
+using ScaledWeight = Q32<kWeightFrac, units::V>;  // V_ij, volts once times c
+using Gaussian14 = Q32<kGaussianFrac>;            // gx_i, gv_j as the pass reads them
+// What the pass returns: sum_ij V_ij gx_i gv_j 2^-16, volts once times c.
+using WeightSum = fixed::Acc64<kWeightFrac + 2 * kGaussianFrac - kDotTermShift, units::V>;
 
 // One row of the grid, prepared per sample (offsets are used by the .S).
 // (No default member initialisers: the step's array of rows is filled, not first copied from a
@@ -62,7 +73,7 @@ static_assert(sizeof(void*) != 4 || (offsetof(NnWeightFrame, gv) == 4 && offseto
 // floor(V g / 2^16) for V in [-2^30, 2^30), g in [0, 2^14]: the top 32 bits of the 48-bit product
 // (ARMv7-M SMULWB/SMLAWB; ARMv6-M (V >> 16) g + ((V & 0xffff) g >> 16), the same value).
 constexpr std::int32_t dot_term(std::int32_t v, std::int32_t g) {
-  return static_cast<std::int32_t>(fixed::smul(v, g) >> 16);
+  return static_cast<std::int32_t>(fixed::smul(v, g) >> kDotTermShift);
 }
 
 // The C++ reference: v, the nx * nv scaled weights (row-major, each in [-2^30, 2^30)), updated in

@@ -14,6 +14,7 @@
 #include "control/control_input.hpp"
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 // Inlined into ServoLoop::step on ARMv7-M (9 instructions of call overhead less); out of line
 // on ARMv6-M, where its locals would grow the step's frame by 16 B, and the NN path's stack depth
@@ -27,9 +28,9 @@
 namespace hddservo::control {
 
 struct PidConfig {
-  Q32<28> kp{};                     // V/um
-  fixed::ScaledGain integral_gain;  // e (Q24) -> I (Q59): T ki
-  Q32<38> kd{};                     // V s/um
+  Gain_V_per_um kp{};
+  fixed::Gain<Position_um, VoltsWide> integral_gain;  // e -> I: T ki
+  Gain_V_s_per_um kd{};
   VoltsWide integrator_limit{};
   Volts u_max{};
 };
@@ -49,33 +50,29 @@ class PidController {
   const PidSignals& signals() const { return sig_; }
 
   HDDSERVO_PID_INLINE Volts step(const ControlInput& in, const PidConfig& c) {
-    using fixed::mul_round;
+    using fixed::round_to;
     const Position_um e = in.x - in.x_d;
     const Velocity_um_s de = in.v - in.dx_d;
     // Three terms, each below 2^38 in Q27: the sum cannot overflow.
-    std::int64_t sum_q27 = mul_round<28 + 24 - 27>(c.kp.raw, e.raw);
-    sum_q27 += integrator_.raw >> 32;
-    sum_q27 += mul_round<38 + 14 - 27>(c.kd.raw, de.raw);
-    const std::int32_t u_unsat = fixed::saturate_to_int32(-sum_q27);
-    const std::int32_t u_max = c.u_max.raw;  // >= 0: -u_max does not overflow
-    const std::int32_t u = u_unsat > u_max ? u_max : (u_unsat < -u_max ? -u_max : u_unsat);
+    fixed::WideOf<Volts> sum = round_to<Volts>(c.kp * e);
+    sum += fixed::floor_to<Volts>(integrator_);
+    sum += round_to<Volts>(c.kd * de);
+    const Volts u_unsat = fixed::narrow_sat<Volts>(-sum);
+    const Volts u = fixed::clamp_symmetric(u_unsat, c.u_max);  // u_max >= 0
 
     // Conditional integration: u = -(... + I), so a positive increment lowers u.
-    const std::int64_t increment = fixed::apply32(c.integral_gain, e.raw);
-    const bool pushes_up = increment < 0;
-    const bool held = (u_unsat > u_max && pushes_up) || (u_unsat < -u_max && !pushes_up && increment != 0);
-    if (!held) {
-      const std::int64_t next = fixed::add_sat_fast(integrator_.raw, increment);
-      const std::int64_t limit = c.integrator_limit.raw;
-      integrator_.raw = next > limit ? limit : (next < -limit ? -limit : next);
-    }
+    const fixed::WideOf<VoltsWide> increment = fixed::apply(c.integral_gain, e);
+    const bool pushes_up = increment.raw < 0;
+    const std::int32_t u_max = c.u_max.raw;
+    const bool held = (u_unsat.raw > u_max && pushes_up) || (u_unsat.raw < -u_max && !pushes_up && increment.raw != 0);
+    if (!held) integrator_ = fixed::clamp_symmetric(fixed::add_sat_fast(integrator_, increment), c.integrator_limit);
     // Field by field: a PidSignals temporary is copied with memcpy on ARMv6-M.
     sig_.e = e;
     sig_.de = de;
-    sig_.u_unsaturated = Volts::from_raw(u_unsat);
-    sig_.u = Volts::from_raw(u);
+    sig_.u_unsaturated = u_unsat;
+    sig_.u = u;
     sig_.integrator_held = held;
-    return Volts::from_raw(u);
+    return u;
   }
 
  private:

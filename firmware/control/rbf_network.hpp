@@ -23,6 +23,7 @@
 #include "control/signals.hpp"
 #include "fixed/exp.hpp"
 #include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::control {
 
@@ -70,7 +71,8 @@ HDDSERVO_INLINE std::uint32_t magnitude(std::int32_t d) {
 
 // One axis: t_i = x m + K_i, d'_i = floor(t_i / 2^s), the branch on the commit-time shift taken
 // once per axis. s >= 32: d' = int32(t_i >> 32) >> (s - 32), always an int32. s < 32: d' may need
-// more than 32 bits (flushed then).
+// more than 32 bits (flushed then). Raw integers, as in the assembly it is the reference of: the
+// run-time shift takes the axis' format into Q24 (RbfAxis, formed at commit).
 HDDSERVO_INLINE void evaluate_axis(const RbfAxis& axis, std::int32_t n, std::int32_t value, RbfAxisOutputs& g) {
   const std::int64_t p = fixed::smul(value, axis.mantissa);  // |p| < 2^62
   const std::int32_t s = axis.shift;
@@ -129,8 +131,7 @@ inline RbfOutputs node_outputs(const RbfConfig& c, const RbfAxisOutputs& gx, con
   std::size_t n = 0;
   for (std::int32_t i = 0; i < c.nx; ++i)
     for (std::int32_t j = 0; j < c.nv; ++j)
-      s[n++] = Unit::from_raw(static_cast<std::int32_t>(
-          fixed::mul_round<30>(gx[static_cast<std::size_t>(i)].raw, gv[static_cast<std::size_t>(j)].raw)));
+      s[n++] = fixed::narrow_in_range<Unit>(fixed::round_to<Unit>(gx[static_cast<std::size_t>(i)] * gv[static_cast<std::size_t>(j)]));
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
 #include "fixed/trig.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::control {
 
@@ -31,7 +32,7 @@ struct ReferenceConfig {
   Position_um offset{};
   std::uint32_t phase_step = 0;   // (f/2) T 2^32, rounded
   Velocity_um_s velocity_amplitude{};  // A pi f
-  Q32<0> accel_amplitude{};       // A (pi f)^2 in um/s^2 (integer: it reaches 1e9)
+  AccelAmplitude_um_s2 accel_amplitude{};  // A (pi f)^2
   Position_um square_high{};      // offset + A, saturated (formed at commit)
 };
 
@@ -62,10 +63,12 @@ class ReferenceGenerator {
     if (c.type == ReferenceType::sine) {
       // No saturation needed, by the ranges checked at commit: |offset| + A <= 100 um < 128 um;
       // |A pi f| <= INT32_MAX (Q14) and |A (pi f)^2| < 2^29 (Q0), times |sin|, |cos| <= 1.
+      using fixed::narrow_in_range;
+      using fixed::round_to;
       const fixed::SinCos sc = fixed::sincos_turns(phase);
-      x_d = Position_um::from_raw(c.offset.raw + static_cast<std::int32_t>(fixed::mul_round<30>(c.amplitude.raw, sc.sin.raw)));
-      dx_d = Velocity_um_s::from_raw(static_cast<std::int32_t>(fixed::mul_round<30>(c.velocity_amplitude.raw, sc.cos.raw)));
-      ddx_d = Accel_um_s2::from_raw(-static_cast<std::int32_t>(fixed::mul_round<28>(c.accel_amplitude.raw, sc.sin.raw)));
+      x_d = fixed::add_in_range(c.offset, narrow_in_range<Position_um>(round_to<Position_um>(c.amplitude * sc.sin)));
+      dx_d = narrow_in_range<Velocity_um_s>(round_to<Velocity_um_s>(c.velocity_amplitude * sc.cos));
+      ddx_d = narrow_in_range<Accel_um_s2>(-round_to<Accel_um_s2>(c.accel_amplitude * sc.sin));
     } else if (c.type == ReferenceType::square && phase < 0x80000000u) {
       x_d = c.square_high;
     } else {

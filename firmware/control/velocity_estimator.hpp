@@ -12,6 +12,7 @@
 
 #include "control/signals.hpp"
 #include "fixed/mul.hpp"
+#include "fixed/typed.hpp"
 
 namespace hddservo::control {
 
@@ -37,14 +38,17 @@ class VelocityEstimator {
     // With 1 - a = 2^30 - a exactly (derive_velocity forms the pole so) the sum is
     // 2^30 v + a (d - v), and round((2^30 v + X) / 2^30) = v + round(X / 2^30): one product
     // instead of two whenever d - v fits 32 bits (17 instructions each on ARMv6-M).
+    // The overflow test of d - v is on the raw values: a Velocity_um_s difference would saturate.
     std::int32_t dv = 0;
     if (!__builtin_sub_overflow(difference.raw, v_.raw, &dv)) [[likely]] {
-      v_ = Velocity_um_s::from_raw(v_.raw + static_cast<std::int32_t>(fixed::round_shift<30>(fixed::smul(dv, c.filter_gain.raw))));
+      // v + round(a (d - v)) lies between v and d (0 <= a <= 1): the sum fits.
+      const auto step = fixed::round_to<Velocity_um_s>(Velocity_um_s::from_raw(dv) * c.filter_gain);
+      v_ = fixed::add_in_range(v_, fixed::narrow_in_range<Velocity_um_s>(step));
       return v_;
     }
 #endif
-    const std::int64_t blend = fixed::smul(v_.raw, c.filter_pole.raw) + fixed::smul(difference.raw, c.filter_gain.raw);
-    v_ = Velocity_um_s::from_raw(static_cast<std::int32_t>(fixed::round_shift<30>(blend)));
+    const auto blend = v_ * c.filter_pole + difference * c.filter_gain;
+    v_ = fixed::narrow_in_range<Velocity_um_s>(fixed::round_to<Velocity_um_s>(blend));
     return v_;
   }
 
@@ -54,6 +58,9 @@ class VelocityEstimator {
   // the negative side), which also covers differences beyond int32 (saturated first). Inside, with D = 64 q + r
   // (0 <= r < 64): floor((625 D + 32) / 64) = 625 q + floor((625 r + 32) / 64), formed modulo
   // 2^32 (the value fits int32): two 32-bit multiplies, no 64-bit product.
+  // Raw 32-bit integer arithmetic, derived for these two formats (the assert breaks the build if
+  // either changes).
+  static_assert(Position_um::kFracBits == 24 && Velocity_um_s::kFracBits == 14 && kSampleRate_Hz == 10000);
   static constexpr std::int32_t kDiffLimit = 219902325;
   HDDSERVO_INLINE static constexpr std::int32_t difference_q14(std::int32_t x, std::int32_t x_prev) {
     const std::int32_t d = fixed::sub_sat32(x, x_prev);  // saturated: beyond the limits either way

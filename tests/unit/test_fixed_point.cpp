@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "control/velocity_estimator.hpp"
+#include "fixed/exp.hpp"
 #include "fixed/mul.hpp"
 #include "fixed/q.hpp"
 #include "fixed/trig.hpp"
@@ -332,6 +333,15 @@ static_assert(!Adds<Pos, Q32<24>>);
 template <class Q>
 concept HasOne = requires { one<Q>(); };
 static_assert(HasOne<Q32<30>> && !HasOne<Q32<31>>);
+
+// The loop's quantities (control/signals.hpp): the same format is not the same type.
+namespace ctl = hddservo::control;
+static_assert(!std::is_same_v<ctl::Rate_per_s, ctl::Frequency_Hz> && ctl::Rate_per_s::kFracBits == ctl::Frequency_Hz::kFracBits);
+static_assert(!std::is_same_v<ctl::Position_um, Arg24> && ctl::Position_um::kFracBits == Arg24::kFracBits);
+static_assert(std::is_same_v<Product<ctl::Gain_V_s_per_um, ctl::Velocity_um_s>, WideOf<Q64<52, ctl::units::V>>>);
+static_assert(std::is_same_v<decltype(mul_hi(ctl::MassHat{}, ctl::Accel_um_s2{})), Acc64<83 + 2 - 32, ctl::units::V>>);
+static_assert(!Rounds<ctl::Volts, Product<ctl::Gain_V_per_um, ctl::Velocity_um_s>>, "kp takes e, not de");
+static_assert(sizeof(ctl::Position_um) == 4 && sizeof(ctl::SigmaHat) == 8);
 
 // Exact round(n / 2^s), ties toward +inf (round_shift's rounding), floor(n / 2^s).
 i128 round_up_ties(i128 n, int s) {

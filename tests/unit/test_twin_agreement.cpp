@@ -25,8 +25,8 @@ using params::ParamId;
 
 constexpr double kDacVoltsPerCount = 5.0 / 32768.0;
 
-template <int F>
-double real(fixed::Q64<F> q) { return std::ldexp(static_cast<double>(q.raw), -F); }
+template <int F, class D>
+double real(fixed::Q64<F, D> q) { return std::ldexp(static_cast<double>(q.raw), -F); }
 
 struct Agreement {
   double fraction_within_1lsb = 0;
