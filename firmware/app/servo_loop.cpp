@@ -33,8 +33,8 @@ void ServoLoop::take_pending_commit() {
   const std::uint8_t next = static_cast<std::uint8_t>(1 - active_);
   const LoopConfig& after = configs_[next];
   // A controller that takes over starts from its initial state (paper: all initial values 0).
-  // Only the incoming one: the other is reset whenever it takes over again (and clearing the
-  // 416 bytes of NN estimates on a switch to PID would double that commit's cost).
+  // Only the incoming one: the other is reset whenever it takes over again (clearing the NN
+  // estimates on a switch to PID would be most of that commit's cost).
   if (after.mode != before.mode) {
     if (after.mode == ControllerMode::adaptive_nn) nn_.reset();
     if (after.mode == ControllerMode::pid) pid_.reset();
@@ -76,8 +76,8 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   control::Velocity_um_s dx_d;
   control::Accel_um_s2 ddx_d;
   reference_.next(c.reference, x_d, dx_d, ddx_d);
-  // The input is a member (written once per sample, read by the law through a reference): 20
-  // bytes less in the step's frame, which is on the interrupt's stack path.
+  // The input is a member (written once per sample, read by the law through a reference), not in
+  // the step's frame, which is on the interrupt's stack path.
   control::ControlInput& in = input_;
   in = control::ControlInput{x, v, x_d, dx_d, ddx_d};
 

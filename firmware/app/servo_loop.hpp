@@ -81,8 +81,8 @@ class ServoLoop {
     counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   }
 
-  // The state step() reads and writes comes first: ARMv6-M loads and stores reach 124 bytes
-  // (words) and 31 bytes (bytes) from the object's address; the rest needs an extra register.
+  // The state step() reads and writes comes first, within reach of ARMv6-M's immediate load and
+  // store offsets from the object's address (docs/targets.md).
   const LoopConfig* config_ = &configs_[0];  // &configs_[active_], kept with it (one load in step())
   std::atomic<bool> pending_{false};
   std::atomic<bool> adapt_{true};

@@ -16,9 +16,9 @@
 #include "fixed/mul.hpp"
 #include "fixed/typed.hpp"
 
-// Inlined into ServoLoop::step on ARMv7-M (9 instructions of call overhead less); out of line
-// on ARMv6-M, where its locals would grow the step's frame by 16 B, and the NN path's stack depth
-// with it (servo_service's worst case is within 2 KiB by less than that).
+// Inlined into ServoLoop::step on ARMv7-M (no call overhead); out of line on ARMv6-M, where its
+// locals would grow the step's frame, on the sample interrupt's stack path (docs/targets.md, "The
+// step outside the controller law").
 #if defined(__ARM_ARCH_6M__)
 #define HDDSERVO_PID_INLINE
 #else

@@ -94,8 +94,7 @@ HDDSERVO_INLINE void evaluate_axis(const RbfAxis& axis, std::int32_t n, std::int
 }  // namespace detail
 
 // The Cortex-M cores run the same computation in assembly (rbf_axes_armv7m.S / _armv6m.S): GCC 12
-// -Os spills the axis' product and shift in the loop, ~48 instructions per Gaussian on the M4 and
-// ~105 on the M0+ with the per-axis set-up, against 26..32 / 47..54 by hand (docs/targets.md).
+// -Os spills the axis' product and shift in the loop (docs/targets.md has the counts).
 // Arguments: the config, x, v, the outputs and the exp2 table (passed: no C++ symbol in the .S).
 // tests/target/rbf_axes_check.cpp compares the two on the cores.
 #if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_6M__)

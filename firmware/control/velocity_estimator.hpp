@@ -37,7 +37,7 @@ class VelocityEstimator {
 #if defined(__ARM_ARCH_6M__)
     // With 1 - a = 2^30 - a exactly (derive_velocity forms the pole so) the sum is
     // 2^30 v + a (d - v), and round((2^30 v + X) / 2^30) = v + round(X / 2^30): one product
-    // instead of two whenever d - v fits 32 bits (17 instructions each on ARMv6-M).
+    // instead of two whenever d - v fits 32 bits (a product is a MULS sequence on ARMv6-M).
     // The overflow test of d - v is on the raw values: a Velocity_um_s difference would saturate.
     std::int32_t dv = 0;
     if (!__builtin_sub_overflow(difference.raw, v_.raw, &dv)) [[likely]] {

@@ -1,5 +1,5 @@
 // The arithmetic of the 10 kHz step: exact 32x32 -> 64 products, compile-time rounding shifts and
-// small run-time shifts, written so that each compiles to a handful of instructions on every core.
+// small run-time shifts, written so that each compiles to short straight-line code on every core.
 //
 // Why a separate layer from q.hpp: q.hpp's general operations (any shift 0..94, saturation on
 // every path) are what commit-time code and tests want, but with the shift a run-time argument
@@ -58,7 +58,7 @@ HDDSERVO_INLINE constexpr std::uint32_t umulhi_by_halves(std::uint32_t a, std::u
 }
 
 // ARMv7-M: GCC 12 often loses track of a 64-bit operand being a sign-extended 32-bit one (e.g.
-// int32(w >> 32)) and emits a 64x64 multiply (UMULL + 2 MLA); the one-instruction forms are
+// int32(w >> 32)) and emits a 64x64 multiply; the SMULL/SMLAL/UMULL/UMLAL forms are
 // written out. They compute exactly the C expression next to them (the host runs that).
 #if defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_7M__)
 #define HDDSERVO_ARM_LONG_MUL 1
@@ -71,8 +71,8 @@ HDDSERVO_INLINE constexpr std::int64_t join(std::uint32_t lo, std::uint32_t hi) 
 }  // namespace detail
 
 #if defined(__ARM_ARCH_6M__)
-// ARMv6-M: smul_by_halves / umul_by_halves as straight-line MULS sequences (17 and 18
-// instructions; GCC 12 -Os spends about twice that on the C forms, spilling the halves).
+// ARMv6-M: smul_by_halves / umul_by_halves as straight-line MULS sequences (GCC 12 -Os spills
+// the halves of the C forms; docs/targets.md has the counts).
 namespace detail {
 HDDSERVO_INLINE std::int64_t smul_v6m(std::int32_t a, std::int32_t b) {
   std::uint32_t lo, hi, t0, t1, t2;
@@ -237,7 +237,7 @@ HDDSERVO_INLINE constexpr std::int64_t mul_round(std::int32_t a, std::int32_t b)
 // v >> s (floor) for a run-time s in [1, 31]: two 32-bit shifts and an OR, no 64-bit shift helper.
 HDDSERVO_INLINE constexpr std::int64_t shr_small(std::int64_t v, int s) {
 #if defined(__x86_64__) || defined(__aarch64__)
-  return v >> s;  // 64-bit hosts: the same floor shift in one instruction (the simulator's hot loop)
+  return v >> s;  // 64-bit hosts: the same floor shift, native (the simulator's hot loop)
 #endif
   const auto lo = static_cast<std::uint32_t>(v);
   const auto hi = static_cast<std::int32_t>(v >> 32);
@@ -347,7 +347,7 @@ HDDSERVO_INLINE constexpr std::int16_t apply32_sat16(const ScaledGain& g, std::i
 }
 
 // a * b for |a| <= 2^15 (a 16-bit converter code) and any int32 b, exact: with b = 2^16 b_h + b_l,
-// |a b_h| <= 2^30 and |a b_l| < 2^31 both fit int32. ARMv6-M: two MULS instead of four.
+// |a b_h| <= 2^30 and |a b_l| < 2^31 both fit int32. ARMv6-M: two partial products instead of four.
 HDDSERVO_INLINE constexpr std::int64_t smul_16x32(std::int32_t a, std::int32_t b) {
 #if defined(__ARM_ARCH_6M__)
   const std::int32_t high = a * (b >> 16);

@@ -33,8 +33,8 @@ inline constexpr std::int64_t kInt64Min = std::numeric_limits<std::int64_t>::min
 // --- raw integer helpers -------------------------------------------------------------------------
 
 // v fits int32 iff its high word is the sign extension of its low word; otherwise the sign of
-// the high word picks the rail (kInt32Max ^ -1 = kInt32Min). One compare on 32-bit cores where
-// the two 64-bit comparisons took six instructions.
+// the high word picks the rail (kInt32Max ^ -1 = kInt32Min): one 32-bit compare instead of two
+// 64-bit comparisons on 32-bit cores.
 HDDSERVO_INLINE constexpr std::int32_t saturate_to_int32(std::int64_t v) {
   const auto lo = static_cast<std::int32_t>(v);
   const auto hi = static_cast<std::int32_t>(v >> 32);
@@ -201,7 +201,7 @@ constexpr Q64<To, D> to_q64(Q64<From, D> v) {
 }
 
 // Saturating 32-bit add and subtract: the exact sum clamped to int32 (an overflowing sum has the
-// sign of b). ARMv7E-M: QADD/QSUB do exactly this in one instruction.
+// sign of b). ARMv7E-M: QADD/QSUB do exactly this.
 HDDSERVO_INLINE constexpr std::int32_t add_sat32(std::int32_t a, std::int32_t b) {
 #if defined(__ARM_FEATURE_DSP)
   if (!__builtin_is_constant_evaluated()) {
@@ -211,7 +211,7 @@ HDDSERVO_INLINE constexpr std::int32_t add_sat32(std::int32_t a, std::int32_t b)
   }
 #endif
 #if defined(__ARM_ARCH_6M__)
-  // GCC tests the overflow with three logic instructions; the V flag of ADDS is one branch. The
+  // GCC tests the overflow with logic operations; the V flag of ADDS needs only a branch. The
   // wrapped sum of an overflow has the wrong sign: the rail is (r >> 31) ^ 0x80000000.
   if (!__builtin_is_constant_evaluated()) {
     std::int32_t r, t;
