@@ -133,17 +133,23 @@ double LoadReport::classic_capacity_8byte() const {
   return rates.nominal_bps / classic_frame_bits(8, false, stuffing);
 }
 
-std::vector<TrafficEntry> hil_traffic(int nodes, double sample_rate, double heartbeat_rate, int telemetry_bytes,
-                                      double telemetry_rate) {
+std::vector<TrafficEntry> hil_traffic(int nodes, double sample_rate, double heartbeat_rate, int telemetry_signals,
+                                      int telemetry_decimation) {
   if (nodes < 1 || nodes > 15) throw std::invalid_argument("nodes must be 1..15 (frames.hpp kMaxNodeId)");
+  if (telemetry_signals < 0 || telemetry_signals > 10)
+    throw std::invalid_argument("telemetry signals must be 0..10 (docs/telemetry.md)");
+  if (telemetry_decimation < 1 || telemetry_decimation > 65535)
+    throw std::invalid_argument("telemetry decimation must be 1..65535");
   const std::string ids = nodes == 1 ? "" : "..+" + std::to_string(nodes);
   std::vector<TrafficEntry> t{
       {"SAMPLE (plant->fw)", "0x101" + ids, 8, sample_rate * nodes, false},
       {"COMMAND (fw->plant)", "0x181" + ids, 8, sample_rate * nodes, false},
       {"HEARTBEAT", "0x701" + ids, 8, heartbeat_rate * nodes, false},
   };
-  if (telemetry_rate > 0 && telemetry_bytes > 0)
-    t.push_back({"TELEMETRY", "(tbd)", telemetry_bytes, telemetry_rate * nodes, false});
+  // A telemetry group: the k frame and one frame per signal, every decimation-th sample.
+  if (telemetry_signals > 0)
+    t.push_back({"TELEMETRY (stream)", "0x381" + ids, 8,
+                 sample_rate / telemetry_decimation * (1 + telemetry_signals) * nodes, false});
   return t;
 }
 

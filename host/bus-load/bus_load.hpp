@@ -102,10 +102,12 @@ LoadReport compute_load(const std::vector<TrafficEntry>& traffic, const BusRates
                         Stuffing stuffing = Stuffing::worst_case);
 
 // This project's HIL traffic (firmware/protocol/frames.hpp): per node SAMPLE 0x100+node and
-// COMMAND 0x180+node (8 bytes at sample_rate each), HEARTBEAT 0x700+node (8 bytes), and a
-// telemetry frame (telemetry_rate 0: none). Rows cover all nodes.
+// COMMAND 0x180+node (8 bytes at sample_rate each), HEARTBEAT 0x700+node (8 bytes), and the
+// cyclic telemetry TELEMETRY 0x380+node (docs/telemetry.md: 8-byte frames, a group of 1 + signals
+// frames every decimation-th sample; the default is servoctl stream's, e and u every 20th
+// sample; 0 signals: none). Rows cover all nodes.
 std::vector<TrafficEntry> hil_traffic(int nodes = 1, double sample_rate = 10000, double heartbeat_rate = 10,
-                                      int telemetry_bytes = 64, double telemetry_rate = 1000);
+                                      int telemetry_signals = 2, int telemetry_decimation = 20);
 
 // The table and the conclusion lines; markdown for docs.
 std::string render_report(const LoadReport& report, bool markdown, double target_load = 0.8);

@@ -1,8 +1,8 @@
 // can-bus-load: bus load of this project's HIL traffic (or any table) on classic CAN and CAN FD,
 // with worst-case bit stuffing. Formulas and sources: bus_load.hpp, docs/socketcan.md.
 //
-//   can-bus-load                                   # 1 node, SAMPLE+COMMAND at 10 kHz, HEARTBEAT, telemetry
-//   can-bus-load --nodes 2 --data-rate 8M --telemetry-bytes 32 --telemetry-rate 500
+//   can-bus-load                                   # 1 node, SAMPLE+COMMAND at 10 kHz, HEARTBEAT, servoctl stream's default
+//   can-bus-load --nodes 2 --data-rate 8M --telemetry-signals 4 --telemetry-decimation 10
 //   can-bus-load --no-hil --frame PARAM:8:100 --frame BULK:64:2000:ext --markdown
 #include <CLI/CLI.hpp>
 
@@ -17,16 +17,20 @@ namespace bl = hddservo::busload;
 int main(int argc, char** argv) {
   CLI::App app{"Bus load of a CAN traffic table on classic CAN and CAN FD (worst-case bit stuffing)"};
   int nodes = 1;
-  double sample_rate = 10000, heartbeat_rate = 10, telemetry_rate = 1000, target = 80;
-  int telemetry_bytes = 64;
+  double sample_rate = 10000, heartbeat_rate = 10, target = 80;
+  int telemetry_signals = 2, telemetry_decimation = 20;  // servoctl stream without options: e, u every 20th
   std::string nominal = "1M", data = "5M", stuffing = "worst";
   bool markdown = false, no_hil = false;
   std::vector<std::string> frames;
   app.add_option("--nodes", nodes, "drives sharing the bus (1..15)")->capture_default_str();
   app.add_option("--sample-rate", sample_rate, "SAMPLE and COMMAND rate per node, Hz")->capture_default_str();
   app.add_option("--heartbeat-rate", heartbeat_rate, "HEARTBEAT rate per node, Hz")->capture_default_str();
-  app.add_option("--telemetry-bytes", telemetry_bytes, "telemetry payload per message, bytes")->capture_default_str();
-  app.add_option("--telemetry-rate", telemetry_rate, "telemetry messages per node per second (0: none)")
+  app.add_option("--telemetry-signals", telemetry_signals,
+                 "signals streamed per node (TELEMETRY 0x380+n, 8-byte frames: 1 + signals per group; 0: none)")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
+  app.add_option("--telemetry-decimation", telemetry_decimation, "a telemetry group every Nth sample")
+      ->check(CLI::Range(1, 65535))
       ->capture_default_str();
   app.add_option("--nominal-rate", nominal, "nominal (arbitration) bit rate, e.g. 500k, 1M")->capture_default_str();
   app.add_option("--data-rate", data, "CAN FD data-phase bit rate, e.g. 2M, 5M, 8M")->capture_default_str();
@@ -43,7 +47,7 @@ int main(int argc, char** argv) {
 
   try {
     std::vector<bl::TrafficEntry> traffic;
-    if (!no_hil) traffic = bl::hil_traffic(nodes, sample_rate, heartbeat_rate, telemetry_bytes, telemetry_rate);
+    if (!no_hil) traffic = bl::hil_traffic(nodes, sample_rate, heartbeat_rate, telemetry_signals, telemetry_decimation);
     for (const std::string& spec : frames) {
       std::vector<std::string> parts;
       std::stringstream ss(spec);

@@ -64,7 +64,7 @@ TEST(BusLoadBits, FdPhases) {
 }
 
 TEST(BusLoad, DefaultHilTraffic) {
-  const auto rep = bl::compute_load(bl::hil_traffic(1, 10000, 10, 64, 1000), bl::BusRates{1e6, 5e6});
+  const auto rep = bl::compute_load(bl::hil_traffic(), bl::BusRates{1e6, 5e6});
   ASSERT_EQ(rep.rows.size(), 4u);
   // SAMPLE: 10,000 x 135 bits = 1.35 Mbit/s on classic 1 Mbit/s.
   EXPECT_DOUBLE_EQ(rep.rows[0].classic_bps, 1.35e6);
@@ -72,25 +72,33 @@ TEST(BusLoad, DefaultHilTraffic) {
   // FD 1M/5M: 34 us + 113 / 5 us = 56.6 us per frame -> 56.6 %.
   EXPECT_NEAR(rep.rows[0].fd_time_s, 56.6e-6, 1e-12);
   EXPECT_NEAR(rep.rows[0].fd_load, 0.566, 1e-9);
-  // Telemetry 64 bytes: 8 classic frames (1080 bits), one FD frame 34 + 678 bits.
-  EXPECT_EQ(rep.rows[3].classic_frames, 8);
-  EXPECT_EQ(rep.rows[3].classic_bits, 1080);
-  EXPECT_EQ(rep.rows[3].fd_bits.nominal, 34);
-  EXPECT_EQ(rep.rows[3].fd_bits.data, 678);
-  EXPECT_NEAR(rep.classic_load, (20010 * 135 + 1000 * 1080) / 1e6, 1e-9);
-  EXPECT_NEAR(rep.fd_load, 20010 * 56.6e-6 + 1000 * (34e-6 + 678 / 5e6), 1e-9);
+  // The telemetry that exists: servoctl stream's default, e and u every 20th sample = 500 groups
+  // of 3 eight-byte TELEMETRY frames (0x381) a second.
+  EXPECT_EQ(rep.rows[3].entry.id, "0x381");
+  EXPECT_EQ(rep.rows[3].entry.payload, 8);
+  EXPECT_DOUBLE_EQ(rep.rows[3].entry.rate_hz, 1500);
+  EXPECT_EQ(rep.rows[3].classic_frames, 1);
+  EXPECT_EQ(rep.rows[3].classic_bits, 135);
+  EXPECT_NEAR(rep.classic_load, 21510 * 135 / 1e6, 1e-9);
+  EXPECT_NEAR(rep.fd_load, 21510 * 56.6e-6, 1e-9);
   EXPECT_NEAR(rep.classic_capacity_8byte(), 1e6 / 135, 1e-9);  // 7,407 frames/s
-  // Data rate for 100 %: (20010 x 113 + 1000 x 678) / (1 - 21010 x 34e-6)
+  // Data rate for 100 %: 21510 x 113 / (1 - 21510 x 34e-6)
   const auto need = rep.required_data_bps(1.0);
   ASSERT_TRUE(need.has_value());
-  EXPECT_NEAR(*need, (20010.0 * 113 + 678000) / (1 - 21010 * 34e-6), 1e-3);
-  // At 30 % no data rate is enough: the nominal phases alone take 71 %.
+  EXPECT_NEAR(*need, 21510.0 * 113 / (1 - 21510 * 34e-6), 1e-3);
+  // At 30 % no data rate is enough: the nominal phases alone take 73 %.
   EXPECT_FALSE(rep.required_data_bps(0.3).has_value());
+  // More signals, a finer decimation: 4 signals every 10th sample = 5000 frames/s.
+  const auto t = bl::hil_traffic(1, 10000, 10, 4, 10);
+  EXPECT_DOUBLE_EQ(t[3].rate_hz, 5000);
+  EXPECT_EQ(bl::hil_traffic(1, 10000, 10, 0, 20).size(), 3u);  // no telemetry
+  EXPECT_THROW(bl::hil_traffic(1, 10000, 10, 11, 20), std::invalid_argument);
+  EXPECT_THROW(bl::hil_traffic(1, 10000, 10, 2, 0), std::invalid_argument);
 }
 
 TEST(BusLoad, NodesScaleAndPaddingAndSplitting) {
-  const auto one = bl::compute_load(bl::hil_traffic(1, 10000, 10, 0, 0), bl::BusRates{});
-  const auto two = bl::compute_load(bl::hil_traffic(2, 10000, 10, 0, 0), bl::BusRates{});
+  const auto one = bl::compute_load(bl::hil_traffic(1, 10000, 10, 0, 20), bl::BusRates{});
+  const auto two = bl::compute_load(bl::hil_traffic(2, 10000, 10, 0, 20), bl::BusRates{});
   EXPECT_EQ(one.rows.size(), 3u);  // no telemetry
   EXPECT_NEAR(two.fd_load, 2 * one.fd_load, 1e-12);
   // 40 bytes: FD pads to 48; classic takes 5 frames.
@@ -109,13 +117,14 @@ TEST(BusLoad, NodesScaleAndPaddingAndSplitting) {
 TEST(BusLoad, ReportSaysWhatDoesNotFit) {
   const auto rep = bl::compute_load(bl::hil_traffic(), bl::BusRates{});
   const std::string text = bl::render_report(rep, false);
-  EXPECT_NE(text.find("Classic CAN at 1 Mbit/s: 378 % - does NOT fit"), std::string::npos) << text;
+  EXPECT_NE(text.find("Classic CAN at 1 Mbit/s: 290 % - does NOT fit"), std::string::npos) << text;
   EXPECT_NE(text.find("7,407 8-byte frames/s"), std::string::npos) << text;
-  EXPECT_NE(text.find("CAN FD at 1 Mbit/s + 5 Mbit/s: 130 % - does NOT fit"), std::string::npos) << text;
-  EXPECT_NE(text.find("For 100 % load CAN FD needs a data phase of 10.3 Mbit/s"), std::string::npos) << text;
+  EXPECT_NE(text.find("CAN FD at 1 Mbit/s + 5 Mbit/s: 122 % - does NOT fit"), std::string::npos) << text;
+  EXPECT_NE(text.find("For 100 % load CAN FD needs a data phase of 9.05 Mbit/s"), std::string::npos) << text;
   const std::string md = bl::render_report(rep, true);
   EXPECT_NE(md.find("| frame | id |"), std::string::npos) << md;
   EXPECT_NE(md.find("| SAMPLE (plant->fw) | 0x101 | 8 | 10,000 | 135 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| TELEMETRY (stream) | 0x381 | 8 | 1,500 | 135 |"), std::string::npos) << md;
 }
 
 TEST(BusLoad, ParseRate) {
