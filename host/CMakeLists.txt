@@ -9,3 +9,11 @@ foreach(dir ${tool_dirs})
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# cmake --install BUILD --prefix ~/.local: the tools into <prefix>/bin (the presets go to
+# <prefix>/share/hddservo/presets, sim/CMakeLists.txt), so that they run from PATH.
+foreach(tool servo-fw hil-plant servoctl hddsim servo-replay servo-report can-bus-load servo-unlock-response)
+  if(TARGET ${tool})
+    install(TARGETS ${tool} RUNTIME DESTINATION bin)
+  endif()
+endforeach()

@@ -21,6 +21,9 @@ target_include_directories(hddservo_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_compile_features(hddservo_sim PUBLIC cxx_std_20)
 target_link_libraries(hddservo_sim PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(hddservo_sim PRIVATE HDDSERVO_SIM_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
+# Installed next to the tools (host/CMakeLists.txt): <prefix>/share/hddservo/presets, which
+# preset_directory() finds from the executable's ../share/hddservo/presets.
+install(DIRECTORY presets/ DESTINATION share/hddservo/presets FILES_MATCHING PATTERN "*.toml")
 
 # Benchmark: a program, not a test (speed is reported, never asserted).
 find_package(benchmark QUIET)

@@ -2,9 +2,11 @@
 #include "sim/params.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <toml++/toml.h>
 
@@ -347,7 +349,17 @@ PlantParams load_plant_file(const std::filesystem::path& file) {
   return p;
 }
 
-std::filesystem::path preset_directory() { return std::filesystem::path(HDDSERVO_SIM_PRESET_DIR); }
+std::filesystem::path preset_directory() {
+  // Installed (cmake --install) or copied with its share/ folder, as into the VM: the presets next
+  // to the executable win over the source tree the build saw, which a copy may not have.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path() / ".." / "share" / "hddservo" / "presets";
+    if (std::filesystem::is_directory(installed, ec)) return installed.lexically_normal();
+  }
+  return std::filesystem::path(HDDSERVO_SIM_PRESET_DIR);
+}
 
 PlantParams load_preset(const std::string& name) { return load_plant_file(preset_directory() / (name + ".toml")); }
 

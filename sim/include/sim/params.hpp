@@ -117,7 +117,8 @@ PlantParams load_plant_file(const std::filesystem::path& file);
 // Throws std::runtime_error.
 void validate(const PlantParams& params, const std::string& where = "plant parameters");
 
-// Directory holding the shipped presets (classic.toml, hdd.toml) in the source tree.
+// Directory holding the shipped presets (classic.toml, hdd.toml): <executable>/../share/hddservo/presets
+// when it exists (an installed or copied tool), else the source tree the build was made from.
 std::filesystem::path preset_directory();
 // preset_directory() / (name + ".toml"), loaded.
 PlantParams load_preset(const std::string& name);
