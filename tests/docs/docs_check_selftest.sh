@@ -67,6 +67,16 @@ echo started
 ${fence}
 EOF
 expect background 1 "a background job exited 3" --env host "$tmp/bg.md"
+# ... but one the block stopped and waited for itself does not count.
+cat >"$tmp/bgwait.md" <<EOF
+<!-- runnable: host -->
+${fence}sh
+sleep 60 &
+kill \$!; wait
+echo stopped
+${fence}
+EOF
+expect background_waited 0 "all passed" --env host "$tmp/bgwait.md"
 
 # An expected output that does not come.
 cat >"$tmp/expect.md" <<EOF
@@ -113,13 +123,19 @@ echo fine
 ${fence}
 <!-- runnable: vm -->
 ${fence}sh
+sleep 60 &
+kill \$!; wait
+${fence}
+<!-- runnable: vm -->
+${fence}sh
 echo almost
 false
 echo never
 ${fence}
 EOF
-expect vm_runner 1 "^FAIL: .*vm.md:9 \(vm\): exit 1" --env vm --guest-local "$tmp/vm.md"
-grep -q "^ok:   .*vm.md:2 (vm" "$tmp/vm_runner.out" && ok "vm runner: the good block passed" || fail "vm runner: the good block"
+expect vm_runner 1 "^FAIL: .*vm.md:14 \(vm\): exit 1" --env vm --guest-local "$tmp/vm.md"
+grep -q "^ok:   .*vm.md:2 (vm" "$tmp/vm_runner.out" && grep -q "^ok:   .*vm.md:9 (vm" "$tmp/vm_runner.out" \
+  && ok "vm runner: the good blocks passed" || fail "vm runner: the good blocks"
 grep -q "^  > almost" "$tmp/vm_runner.out" && ! grep -q "^  > never" "$tmp/vm_runner.out" \
   && ok "vm runner: stopped at the failing command, output shown" || fail "vm runner: set -e or the output"
 
