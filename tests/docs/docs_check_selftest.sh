@@ -129,8 +129,13 @@ ${fence}
 <!-- runnable: vm -->
 ${fence}sh
 echo almost
+sleep 301 &
 false
 echo never
+${fence}
+<!-- runnable: vm -->
+${fence}sh
+! pgrep -f "sleep 301"
 ${fence}
 EOF
 expect vm_runner 1 "^FAIL: .*vm.md:14 \(vm\): exit 1" --env vm --guest-local "$tmp/vm.md"
@@ -138,6 +143,8 @@ grep -q "^ok:   .*vm.md:2 (vm" "$tmp/vm_runner.out" && grep -q "^ok:   .*vm.md:9
   && ok "vm runner: the good blocks passed" || fail "vm runner: the good blocks"
 grep -q "^  > almost" "$tmp/vm_runner.out" && ! grep -q "^  > never" "$tmp/vm_runner.out" \
   && ok "vm runner: stopped at the failing command, output shown" || fail "vm runner: set -e or the output"
+grep -q "^ok:   .*vm.md:21 (vm" "$tmp/vm_runner.out" && ok "vm runner: what the failed block left running was ended" \
+  || fail "vm runner: the failed block's background job outlived it"
 
 echo "$failures failure(s)"
 exit $(( failures > 0 ))
