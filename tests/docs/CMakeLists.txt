@@ -19,6 +19,8 @@ add_test(NAME docs_install_presets
 add_test(NAME docs_host_blocks COMMAND ${DOCS_CHECK} --env host --build ${CMAKE_BINARY_DIR})
 set_tests_properties(docs_check_selftest docs_install_presets docs_host_blocks PROPERTIES
   LABELS "docs" TIMEOUT 600)
+# The README's build block configures and builds this very tree: nothing else at the same time.
+set_tests_properties(docs_host_blocks PROPERTIES RUN_SERIAL TRUE)
 # The CAN blocks, in one boot of the vcan VM, and the host blocks that start the VM themselves.
 add_test(NAME vm_docs_blocks COMMAND ${DOCS_CHECK} --env vm --build ${CMAKE_BINARY_DIR})
 add_test(NAME vm_docs_host_vm_blocks COMMAND ${DOCS_CHECK} --env host-vm --build ${CMAKE_BINARY_DIR})
