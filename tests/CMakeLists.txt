@@ -6,6 +6,8 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 enable_testing()
+# Fakes shared by the test areas (one fixture per fake): #include "fakes/....hpp".
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

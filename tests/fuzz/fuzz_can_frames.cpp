@@ -38,6 +38,7 @@
 #include <new>
 #include <vector>
 
+#include "fakes/memory_epoch_store.hpp"
 #include "app/loop_config.hpp"
 #include "app/param_service.hpp"
 #include "hal/interfaces.hpp"
@@ -82,17 +83,7 @@ struct CaptureCan {
 };
 static_assert(hal::CanController<CaptureCan>);
 
-struct MemoryEpochStore final : sec::NonceEpochStore {
-  std::uint32_t value = 0;
-  bool load(std::uint32_t& epoch) override {
-    epoch = value;
-    return true;
-  }
-  bool store(std::uint32_t epoch) override {
-    value = epoch;
-    return true;
-  }
-};
+using MemoryEpochStore = hddservo::test::MemoryEpochStore;  // tests/support/fakes
 
 struct Snapshot {
   params::ParamSet active;

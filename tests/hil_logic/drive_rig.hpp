@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "fakes/memory_epoch_store.hpp"
 #include "fake_bus.hpp"
 #include "hil/firmware_node.hpp"
 #include "params/scenarios.hpp"
@@ -31,17 +32,7 @@ inline constexpr std::uint8_t kNode = 1;
 inline constexpr std::uint32_t kDeviceId = 1;
 inline constexpr std::int64_t kMs = 1'000'000;
 
-struct MemoryEpochStore final : security::NonceEpochStore {
-  std::uint32_t value = 0;
-  bool load(std::uint32_t& epoch) override {
-    epoch = value;
-    return true;
-  }
-  bool store(std::uint32_t epoch) override {
-    value = epoch;
-    return true;
-  }
-};
+using MemoryEpochStore = hddservo::test::MemoryEpochStore;  // tests/support/fakes
 
 // The drive on one side of an in-memory bus, the host (servoctl's role) on the other. Samples
 // are fed directly (ADC counts 0); the test looks at what the firmware sends back.

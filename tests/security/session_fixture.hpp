@@ -1,33 +1,16 @@
-// Shared pieces of the security tests: an in-memory epoch store, a test key, helpers.
+// Shared pieces of the security tests: a test key, helpers (the epoch store: tests/support/fakes).
 #pragma once
 
 #include <cstdint>
 
+#include "fakes/memory_epoch_store.hpp"
 #include "security/unlock.hpp"
 
 namespace sec_test {
 
 namespace sec = hddservo::security;
 
-// The persisted epoch counter, as flash would keep it across a reset.
-class MemoryEpochStore final : public sec::NonceEpochStore {
- public:
-  bool load(std::uint32_t& epoch) override {
-    if (fail_load) return false;
-    epoch = value;
-    return true;
-  }
-  bool store(std::uint32_t epoch) override {
-    ++writes;
-    if (fail_store) return false;
-    value = epoch;
-    return true;
-  }
-  std::uint32_t value = 0;
-  unsigned writes = 0;
-  bool fail_load = false;
-  bool fail_store = false;
-};
+using hddservo::test::MemoryEpochStore;  // tests/support/fakes
 
 inline sec::DeviceKey test_key() { return *sec::parse_key_hex("00112233445566778899aabbccddeeff"); }
 inline constexpr std::uint32_t kDeviceId = 0x00000001;

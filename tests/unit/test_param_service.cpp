@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "fakes/memory_epoch_store.hpp"
 #include "app/param_service.hpp"
 #include "params/scenarios.hpp"
 #include "protocol/param_frames.hpp"
@@ -22,17 +23,7 @@ using protocol::ParamRequest;
 
 constexpr std::uint8_t id_of(ParamId id) { return static_cast<std::uint8_t>(id); }
 
-struct MemoryEpochStore final : security::NonceEpochStore {
-  std::uint32_t value = 0;
-  bool load(std::uint32_t& epoch) override {
-    epoch = value;
-    return true;
-  }
-  bool store(std::uint32_t epoch) override {
-    value = epoch;
-    return true;
-  }
-};
+using MemoryEpochStore = hddservo::test::MemoryEpochStore;  // tests/support/fakes
 
 ParamRequest write(std::uint8_t id, std::int32_t value) { return ParamRequest{ParamCommand::write, 7, id, 0, value}; }
 ParamRequest simple(ParamCommand c) { return ParamRequest{c, 9, 0, 0, 0}; }
