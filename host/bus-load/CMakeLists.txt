@@ -5,4 +5,4 @@ add_library(hddservo_bus_load STATIC bus_load.cpp)
 target_include_directories(hddservo_bus_load PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(can-bus-load main.cpp)
-target_link_libraries(can-bus-load PRIVATE hddservo_bus_load CLI11::CLI11)
+target_link_libraries(can-bus-load PRIVATE hddservo_bus_load hddservo_hostlib CLI11::CLI11)

@@ -5,17 +5,18 @@
 //   can-bus-load --nodes 2 --data-rate 8M --telemetry-bytes 32 --telemetry-rate 500
 //   can-bus-load --no-hil --frame PARAM:8:100 --frame BULK:64:2000:ext --markdown
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
-#include <cstdio>
-#include <iostream>
 #include <sstream>
 
 #include "bus_load.hpp"
+#include "hostlib/cli.hpp"
 
 namespace bl = hddservo::busload;
 
 int main(int argc, char** argv) {
   CLI::App app{"Bus load of a CAN traffic table on classic CAN and CAN FD (worst-case bit stuffing)"};
+  hddservo::hostlib::setup_cli(app);
   int nodes = 1;
   double sample_rate = 10000, heartbeat_rate = 10, telemetry_rate = 1000, target = 80;
   int telemetry_bytes = 64;
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--frame", frames, "extra traffic NAME:BYTES:RATE_HZ[:ext] (repeatable)");
   app.add_flag("--no-hil", no_hil, "leave out the default HIL traffic");
   app.add_flag("--markdown", markdown, "markdown table (for docs)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = hddservo::hostlib::parse_cli(app, argc, argv)) return *status;
 
   try {
     std::vector<bl::TrafficEntry> traffic;
@@ -62,10 +63,9 @@ int main(int argc, char** argv) {
     const bl::BusRates rates{bl::parse_rate(nominal), bl::parse_rate(data)};
     const auto report =
         bl::compute_load(traffic, rates, stuffing == "worst" ? bl::Stuffing::worst_case : bl::Stuffing::none);
-    std::cout << bl::render_report(report, markdown, target / 100.0);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "can-bus-load: %s\n", e.what());
-    return 2;
+    fmt::print("{}", bl::render_report(report, markdown, target / 100.0));
+  } catch (...) {
+    return hddservo::hostlib::exit_code_for_current_exception("can-bus-load");
   }
   return 0;
 }

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
+
+#include "sim/params.hpp"
 
 namespace hddsim {
 
@@ -14,5 +17,10 @@ void add_replay_command(CLI::App& app, Action& action);
 void add_frf_command(CLI::App& app, Action& action);
 void add_hysteresis_command(CLI::App& app, Action& action);
 void add_closed_loop_command(CLI::App& app, Action& action);
+
+// The --plant option every subcommand has: a preset name or a plant file.
+inline CLI::Option* add_plant_option(CLI::App& cmd, std::string& plant) {
+  return cmd.add_option("--plant", plant, "plant preset (hdd, classic) or plant file (TOML, e.g. sim/presets/hdd.toml)");
+}
 
 }  // namespace hddsim

@@ -1,8 +1,9 @@
 // hddsim frf: stepped-sine frequency response in continuous time (sim/frf.hpp), CSV and PNG.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "hostlib/cli.hpp"
+#include "hostlib/output_file.hpp"
 #include "io.hpp"
 #include "sim/frf.hpp"
 #include "sim/params.hpp"
@@ -18,7 +21,7 @@ namespace hddsim {
 namespace {
 
 struct FrfCommandOptions {
-  std::string plant_file, output_file, png_file;
+  std::string plant = "hdd", output_file, png_file;
   std::vector<double> amplitudes_V;
   double fmin_Hz = 10.0, fmax_Hz = 20000.0;
   int points = 50;
@@ -50,7 +53,7 @@ void write_png(const FrfCommandOptions& options, const std::string& plant_name,
       data << "\n\n";
     }
   }
-  AtomicFile png(options.png_file);
+  hddservo::hostlib::AtomicFile png(options.png_file);
   std::ostringstream script;
   script << "set terminal pngcairo size 1100,850 font 'Sans,11'\n"
          << "set output " << gnuplot_quote(png.temporary_path().string()) << "\n"
@@ -84,9 +87,10 @@ void write_png(const FrfCommandOptions& options, const std::string& plant_name,
 
 int run_frf(const FrfCommandOptions& options) {
   using namespace hddservo::sim;
-  PlantParams params = load_plant_file(options.plant_file);
+  if (options.fmax_Hz < options.fmin_Hz)
+    throw std::invalid_argument(fmt::format("frf: --fmax-hz {} is below --fmin-hz {}", options.fmax_Hz, options.fmin_Hz));
+  PlantParams params = load_plant(options.plant);
   if (options.no_friction) params.friction.enabled = false;
-  if (options.fmax_Hz < options.fmin_Hz) throw std::runtime_error("frf: --fmax must be >= --fmin");
   const std::vector<double> frequencies = log_spaced(options.fmin_Hz, options.fmax_Hz, options.points);
 
   std::vector<std::vector<FrfPoint>> sweeps;
@@ -98,9 +102,9 @@ int run_frf(const FrfCommandOptions& options) {
     sweeps.push_back(measure_frf(params, frequencies, frf));
   }
 
-  AtomicFile out(options.output_file);
+  hddservo::hostlib::AtomicFile out(options.output_file);
   std::ostream& csv = out.stream();
-  csv << "# hddsim frf: plant " << options.plant_file << " (" << params.name << ")" << (options.no_friction ? ", friction off" : "")
+  csv << "# hddsim frf: plant " << options.plant << " (" << params.name << ")" << (options.no_friction ? ", friction off" : "")
       << "; continuous-time stepped sine, " << options.points_per_cycle << " steps per period, head position / input\n"
       << "amplitude_V,frequency_Hz,gain_dB,phase_deg,identified_gain_dB,identified_phase_deg,double_integrator_gain_dB,"
          "gain_error_dB,phase_error_deg,re_um_per_V,im_um_per_V,peak_um,drift_um_s,window_change,windows,settled\n";
@@ -117,13 +121,11 @@ int run_frf(const FrfCommandOptions& options) {
     }
   }
   out.commit();
-  std::cout << "frf: " << frequencies.size() << " frequencies x " << options.amplitudes_V.size() << " amplitude(s) -> "
-            << options.output_file;
-  if (unsettled > 0) std::cout << " (" << unsettled << " point(s) did not settle within tolerance; see 'settled')";
-  std::cout << "\n";
+  fmt::print("frf: {} frequencies x {} amplitude(s) -> {}{}\n", frequencies.size(), options.amplitudes_V.size(), options.output_file,
+             unsettled > 0 ? fmt::format(" ({} point(s) did not settle within tolerance; see 'settled')", unsettled) : "");
   if (!options.png_file.empty()) {
     write_png(options, params.name, sweeps);
-    std::cout << "frf: plot -> " << options.png_file << "\n";
+    fmt::print("frf: plot -> {}\n", options.png_file);
   }
   return 0;
 }
@@ -133,19 +135,20 @@ int run_frf(const FrfCommandOptions& options) {
 void add_frf_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<FrfCommandOptions>();
   CLI::App* cmd = app.add_subcommand("frf", "Stepped-sine frequency response in continuous time (Figs. 5-6)");
-  cmd->add_option("--plant", options->plant_file, "Plant file (TOML)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--amplitude", options->amplitudes_V, "Input amplitude(s) in V (repeat or comma-separate for several)")
-      ->required()->delimiter(',')->check(CLI::PositiveNumber);
-  cmd->add_option("--fmin", options->fmin_Hz, "Lowest frequency in Hz")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--fmax", options->fmax_Hz, "Highest frequency in Hz")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--points", options->points, "Number of log-spaced frequencies")->capture_default_str()->check(CLI::Range(1, 100000));
+  using namespace hddservo::hostlib;
+  add_plant_option(*cmd, options->plant);
+  cmd->add_option("--amplitude-v", options->amplitudes_V, "Input amplitude(s) (repeat or comma-separate for several)")
+      ->required()->delimiter(',')->check(in_range(1e-9, 10.0, "V"));
+  cmd->add_option("--fmin-hz", options->fmin_Hz, "Lowest frequency")->check(in_range(1e-3, 1e6, "Hz"));
+  cmd->add_option("--fmax-hz", options->fmax_Hz, "Highest frequency")->check(in_range(1e-3, 1e6, "Hz"));
+  cmd->add_option("--points", options->points, "Number of log-spaced frequencies")->check(in_range(1, 100000));
   cmd->add_option("--steps-per-period", options->points_per_cycle, "Integration steps per period of the drive")
-      ->capture_default_str()->check(CLI::Range(16, 100000));
+      ->check(in_range(16, 100000));
   cmd->add_option("--tolerance", options->tolerance, "Relative change between two windows counted as settled")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->check(in_range(1e-12, 1.0));
   cmd->add_flag("--no-friction", options->no_friction, "Switch the LuGre friction off (compare with the analytic model)");
-  cmd->add_option("--out", options->output_file, "Output CSV")->required();
-  cmd->add_option("--png", options->png_file, "Also plot gain and phase to this PNG (gnuplot)");
+  cmd->add_option("--out", options->output_file, "Output CSV")->required()->check(output_file());
+  cmd->add_option("--png", options->png_file, "Also plot gain and phase to this PNG (gnuplot)")->check(output_file());
   cmd->callback([options, &action] { action = [options] { return run_frf(*options); }; });
 }
 

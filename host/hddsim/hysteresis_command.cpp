@@ -1,10 +1,13 @@
 // hddsim hysteresis: Fig. 3 - friction against velocity and displacement under a slow sine.
-#include <iostream>
+#include <fmt/format.h>
+
 #include <memory>
 #include <sstream>
 #include <string>
 
 #include "commands.hpp"
+#include "hostlib/cli.hpp"
+#include "hostlib/output_file.hpp"
 #include "io.hpp"
 #include "sim/hysteresis.hpp"
 #include "sim/params.hpp"
@@ -13,13 +16,13 @@ namespace hddsim {
 namespace {
 
 struct HysteresisCommandOptions {
-  std::string plant_file, output_file, png_file;
+  std::string plant = "classic", output_file, png_file;
   double amplitude_V = 0.013, frequency_Hz = 90.0;
   int cycles = 1, settle_cycles = 30;
 };
 
 void write_png(const HysteresisCommandOptions& options, const std::string& plant_name) {
-  AtomicFile png(options.png_file);
+  hddservo::hostlib::AtomicFile png(options.png_file);
   std::ostringstream script;
   std::ostringstream title;
   title << "LuGre hysteresis, plant '" << plant_name << "', u = " << options.amplitude_V << " sin(2 pi " << options.frequency_Hz
@@ -40,7 +43,7 @@ void write_png(const HysteresisCommandOptions& options, const std::string& plant
 
 int run_hysteresis_command(const HysteresisCommandOptions& options) {
   using namespace hddservo::sim;
-  const PlantParams params = load_plant_file(options.plant_file);
+  const PlantParams params = load_plant(options.plant);
   HysteresisOptions h;
   h.amplitude_V = options.amplitude_V;
   h.frequency_Hz = options.frequency_Hz;
@@ -48,22 +51,22 @@ int run_hysteresis_command(const HysteresisCommandOptions& options) {
   h.settle_cycles = options.settle_cycles;
   const HysteresisResult result = run_hysteresis(params, h);
 
-  AtomicFile out(options.output_file);
+  hddservo::hostlib::AtomicFile out(options.output_file);
   std::ostream& csv = out.stream();
-  csv << "# hddsim hysteresis: plant " << options.plant_file << " (" << params.name << "), u = " << options.amplitude_V
+  csv << "# hddsim hysteresis: plant " << options.plant << " (" << params.name << "), u = " << options.amplitude_V
       << " sin(2 pi " << options.frequency_Hz << " t), after " << options.settle_cycles << " periods; loop area "
       << result.loop_area_V_um << " V um per period, largest branch gap " << result.max_branch_gap_V << " V\n"
       << "t_s,u_V,x_um,v_um_s,z_um,friction_V\n";
   for (const HysteresisSample& s : result.samples)
     csv << s.t_s << ',' << s.u_V << ',' << s.x_um << ',' << s.v_um_s << ',' << s.z_um << ',' << s.friction_V << '\n';
   out.commit();
-  std::cout << "hysteresis: " << result.samples.size() << " samples -> " << options.output_file << "\n"
-            << "  friction range " << result.friction_range_V << " V, velocity range " << result.velocity_range_um_s << " um/s\n"
-            << "  loop area (energy per period) " << result.loop_area_V_um << " V um, largest gap between the branches "
-            << result.max_branch_gap_V << " V\n";
+  fmt::print("hysteresis: {} samples -> {}\n  friction range {:.6g} V, velocity range {:.6g} um/s\n"
+             "  loop area (energy per period) {:.6g} V um, largest gap between the branches {:.6g} V\n",
+             result.samples.size(), options.output_file, result.friction_range_V, result.velocity_range_um_s, result.loop_area_V_um,
+             result.max_branch_gap_V);
   if (!options.png_file.empty()) {
     write_png(options, params.name);
-    std::cout << "hysteresis: plot -> " << options.png_file << "\n";
+    fmt::print("hysteresis: plot -> {}\n", options.png_file);
   }
   return 0;
 }
@@ -73,15 +76,14 @@ int run_hysteresis_command(const HysteresisCommandOptions& options) {
 void add_hysteresis_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<HysteresisCommandOptions>();
   CLI::App* cmd = app.add_subcommand("hysteresis", "Fig. 3: friction force against velocity and displacement under a sine input");
-  cmd->add_option("--plant", options->plant_file, "Plant file (TOML), e.g. sim/presets/classic.toml")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", options->output_file, "Output CSV")->required();
-  cmd->add_option("--png", options->png_file, "Also plot both loops to this PNG (gnuplot)");
-  cmd->add_option("--amplitude", options->amplitude_V, "Input amplitude in V (Remark 2: 0.013)")->capture_default_str();
-  cmd->add_option("--frequency", options->frequency_Hz, "Input frequency in Hz (Remark 2: 180 pi rad/s = 90 Hz)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--cycles", options->cycles, "Periods recorded")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--settle-cycles", options->settle_cycles, "Periods skipped first (start-up transient)")
-      ->capture_default_str()->check(CLI::Range(0, 100000));
+  using namespace hddservo::hostlib;
+  add_plant_option(*cmd, options->plant);
+  cmd->add_option("--out", options->output_file, "Output CSV")->required()->check(output_file());
+  cmd->add_option("--png", options->png_file, "Also plot both loops to this PNG (gnuplot)")->check(output_file());
+  cmd->add_option("--amplitude-v", options->amplitude_V, "Input amplitude (Remark 2: 0.013 V)")->check(in_range(1e-9, 10.0, "V"));
+  cmd->add_option("--freq-hz", options->frequency_Hz, "Input frequency (Remark 2: 180 pi rad/s = 90 Hz)")->check(in_range(1e-3, 1e5, "Hz"));
+  cmd->add_option("--cycles", options->cycles, "Periods recorded")->check(in_range(1, 1000));
+  cmd->add_option("--settle-cycles", options->settle_cycles, "Periods skipped first (start-up transient)")->check(in_range(0, 100000));
   cmd->callback([options, &action] { action = [options] { return run_hysteresis_command(*options); }; });
 }
 

@@ -1,14 +1,14 @@
-// hddsim: the drive simulator from the command line.
-//   hddsim replay     --plant hdd.toml --input u.csv --out y.csv [--period 1e-4]
-//   hddsim frf        --plant hdd.toml --amplitude 0.002 --fmin 10 --fmax 20000 --points 60 --out frf.csv [--png frf.png]
-//   hddsim hysteresis --plant classic.toml --out fig3.csv [--png fig3.png]
+// hddsim: the drive simulator from the command line. --plant takes a preset (hdd, classic) or a
+// plant file everywhere.
+//   hddsim replay      --plant hdd --input u.csv --out y.csv [--period-s 1e-4]
+//   hddsim frf         --plant hdd --amplitude-v 0.002 --fmin-hz 10 --fmax-hz 20000 --points 60 --out frf.csv [--png frf.png]
+//   hddsim hysteresis  --plant classic --out fig3.csv [--png fig3.png]
 //   hddsim closed-loop --plant hdd --controller nn --scenario sine200 [--out fw.csv]
-#include <exception>
-#include <iostream>
-
+// Exit status: hostlib/cli.hpp (0 ok, 2 bad input or arguments).
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "hostlib/cli.hpp"
 
 namespace {
 
@@ -28,19 +28,16 @@ constexpr Subcommand kSubcommands[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace hostlib = hddservo::hostlib;
   CLI::App app{"hddsim: HDD VCM actuator simulator (rigid body + LuGre pivot friction + resonances)"};
+  hostlib::setup_cli(app);
   app.require_subcommand(1);
   hddsim::Action action;
   for (const Subcommand& subcommand : kSubcommands) subcommand.add(app, action);
+  if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    return app.exit(error);
-  }
-  try {
-    return action ? action() : 1;
-  } catch (const std::exception& error) {
-    std::cerr << "hddsim: " << error.what() << "\n";
-    return 1;
+    return action ? action() : hostlib::code(hostlib::Exit::bad_input);
+  } catch (...) {
+    return hostlib::exit_code_for_current_exception("hddsim");
   }
 }

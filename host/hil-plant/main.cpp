@@ -9,13 +9,12 @@
 // realtime: the plant is paced by CLOCK_MONOTONIC at 10 kHz with absolute deadlines. A COMMAND
 //           that misses its period is counted and the driver holds the previous code; the
 //           latency from SAMPLE out to COMMAND in is histogrammed.
-// Exit status: 0 done; 2 bad arguments or plant file; 3 the firmware did not answer within
-// --peer-timeout-s (killed, hung or never started); 4 CAN setup failed.
+// Exit status (hostlib/cli.hpp): 0 done; 2 bad arguments or plant file; 3 the firmware did not
+// answer within --peer-timeout-s (killed, hung or never started); 4 CAN setup failed.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cstdio>
 #include <ctime>
 #include <memory>
 #include <poll.h>
@@ -29,7 +28,8 @@
 #include "hil/logged_can.hpp"
 #include "hil/process_clock.hpp"
 #include "hil/plant_node.hpp"
-#include "hostlib/csv.hpp"
+#include "hostlib/cli.hpp"
+#include "hostlib/output_file.hpp"
 #include "loop/drive_side.hpp"
 #include "sim/params.hpp"
 
@@ -58,40 +58,39 @@ bool receive_until(const Socket& socket, Bus& bus, hal::CanFrame& f, std::int64_
 
 int main(int argc, char** argv) {
   CLI::App app{"hil-plant: the simulated drive (rigid body + LuGre + modes) as a CAN node"};
+  hostlib::setup_cli(app);
   std::string bus_name = "vcan0", plant_arg = "hdd", mode = "lockstep", out_path, log_path;
   int node = 1;
   double duration_s = 1.5, peer_timeout_s = 2;
   bool no_delay = false;
   hil::FaultInjection faults;
   app.add_option("--bus", bus_name, "CAN interface");
-  app.add_option("--node", node, "node id 1..15")->check(CLI::Range(1, 15));
-  app.add_option("--plant", plant_arg, "plant file (TOML) or preset name (classic, hdd)");
-  app.add_option("--duration-s", duration_s, "simulated time")->check(CLI::PositiveNumber);
+  app.add_option("--node", node, "node id 1..15")->check(hostlib::in_range(1, 15));
+  app.add_option("--plant", plant_arg, "plant preset (hdd, classic) or plant file (TOML)");
+  app.add_option("--duration-s", duration_s, "simulated time")->check(hostlib::in_range(1e-4, 86400, "s"));
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--out", out_path, "plant trajectory CSV (k, counts, code, true state)");
-  app.add_option("--log", log_path, "candump-format log of every frame sent and received");
-  app.add_option("--peer-timeout-s", peer_timeout_s, "give up when the firmware is silent this long")->check(CLI::PositiveNumber);
+  app.add_option("--out", out_path, "plant trajectory CSV (k, counts, code, true state; docs/csv.md)")->check(hostlib::output_file());
+  app.add_option("--log", log_path, "candump-format log of every frame sent and received")->check(hostlib::output_file());
+  app.add_option("--peer-timeout-s", peer_timeout_s, "give up when the firmware is silent this long")->check(hostlib::in_range(1e-3, 3600, "s"));
   app.add_flag("--no-delay", no_delay, "apply COMMAND k over period k (no one-sample computational delay)");
   app.add_option("--drop-from", faults.drop_from, "fault injection: first SAMPLE index not sent");
   app.add_option("--drop-count", faults.drop_count, "fault injection: how many SAMPLEs not sent");
   app.add_option("--duplicate-every", faults.duplicate_every, "fault injection: send every n-th SAMPLE twice");
   app.add_option("--stale-every", faults.stale_every, "fault injection: after every n-th SAMPLE resend the previous one");
   app.add_option("--malformed-every", faults.malformed_every, "fault injection: after every n-th SAMPLE a bad-length SAMPLE and an unknown id");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
 
   sim::PlantParams plant_params;
   try {
-    plant_params = plant_arg.find('/') == std::string::npos && plant_arg.find(".toml") == std::string::npos
-                       ? sim::load_preset(plant_arg)
-                       : sim::load_plant_file(plant_arg);
+    plant_params = sim::load_plant(plant_arg);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-plant: %s\n", e.what());
-    return 2;
+    fmt::print(stderr, "hil-plant: {}\n", e.what());
+    return hostlib::code(hostlib::Exit::bad_input);
   }
   const auto samples = static_cast<std::uint32_t>(std::llround(duration_s * 1e4));
   if (faults.drop_count > 0 && faults.drop_from + faults.drop_count >= samples) {
-    std::fprintf(stderr, "hil-plant: --drop-from/--drop-count must leave the last sample in place\n");
-    return 2;
+    fmt::print(stderr, "hil-plant: --drop-from/--drop-count must leave the last sample in place\n");
+    return hostlib::code(hostlib::Exit::bad_input);
   }
 
   std::unique_ptr<Socket> socket;
@@ -102,8 +101,8 @@ int main(int argc, char** argv) {
     socket = std::make_unique<Socket>(bus_name, o);
     if (!log_path.empty()) log = std::make_unique<hal::socketcan::CandumpLog>(log_path);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-plant: %s\n", e.what());
-    return 4;
+    fmt::print(stderr, "hil-plant: {}\n", e.what());
+    return hostlib::code(hostlib::Exit::no_can);
   }
   Bus bus(*socket, bus_name, log.get());
   loop::DriveSide drive(plant_params, !no_delay);
@@ -113,7 +112,7 @@ int main(int argc, char** argv) {
   hal::socketcan::LatencyHistogram latency;
   hal::socketcan::PeriodicTimer timer;
 
-  std::fprintf(stderr, "hil-plant: node %d on %s, %s, %u samples (%.3f s simulated)\n", node, bus_name.c_str(), mode.c_str(), samples, duration_s);
+  fmt::print(stderr, "hil-plant: node {} on {}, {}, {} samples ({:.3f} s simulated)\n", node, bus_name, mode, samples, duration_s);
   const std::int64_t peer_timeout_ns = static_cast<std::int64_t>(peer_timeout_s * 1e9);
   // The firmware announces itself with a HEARTBEAT: start only then, so no SAMPLE is sent to a
   // firmware that is not listening yet.
@@ -122,9 +121,9 @@ int main(int argc, char** argv) {
     const std::int64_t give_up = monotonic_ns() + peer_timeout_ns;
     while (plant.counters().heartbeats == 0 && receive_until(*socket, bus, f, give_up)) plant.on_frame(f);
     if (plant.counters().heartbeats == 0) {
-      std::fprintf(stderr, "hil-plant: no HEARTBEAT from the firmware (node %d) within %.1f s: is servo-fw running on %s?\n", node,
-                   peer_timeout_s, bus_name.c_str());
-      return 3;
+      fmt::print(stderr, "hil-plant: no HEARTBEAT from the firmware (node {}) within {:.1f} s: is servo-fw running on {}?\n", node,
+                 peer_timeout_s, bus_name);
+      return hostlib::code(hostlib::Exit::no_answer);
     }
   }
   const double cpu0 = cpu_seconds();
@@ -146,9 +145,9 @@ int main(int argc, char** argv) {
         answered = plant.on_frame(f);
       }
       if (!answered) {
-        std::fprintf(stderr, "hil-plant: the firmware (node %d) did not answer SAMPLE %u within %.1f s: servo-fw not running or gone; exiting\n",
-                     node, k, peer_timeout_s);
-        status = 3;
+        fmt::print(stderr, "hil-plant: the firmware (node {}) did not answer SAMPLE {} within {:.1f} s: servo-fw not running or gone; exiting\n",
+                   node, k, peer_timeout_s);
+        status = hostlib::code(hostlib::Exit::no_answer);
         break;
       }
       latency.record_ns(monotonic_ns() - sent_ns);
@@ -164,9 +163,9 @@ int main(int argc, char** argv) {
       }
       timer.wait_next();
       if (monotonic_ns() - last_command_ns > peer_timeout_ns) {
-        std::fprintf(stderr, "hil-plant: no COMMAND from the firmware (node %d) for %.1f s (sample %u): servo-fw gone; exiting\n", node,
-                     peer_timeout_s, k);
-        status = 3;
+        fmt::print(stderr, "hil-plant: no COMMAND from the firmware (node {}) for {:.1f} s (sample {}): servo-fw gone; exiting\n", node,
+                   peer_timeout_s, k);
+        status = hostlib::code(hostlib::Exit::no_answer);
         break;
       }
     }
@@ -179,26 +178,23 @@ int main(int argc, char** argv) {
   const double cpu = cpu_seconds() - cpu0;
   const auto& c = plant.counters();
   const auto l = latency.summary();
-  std::fprintf(stderr,
-               "hil-plant: %zu samples in %.3f s wall (%.0f samples/s, %.2fx real time); CPU %.2f us per sample\n"
-               "hil-plant: COMMAND latency p50 %.1f us, p99 %.1f us, max %.1f us; %llu missing/late, %llu stale, %llu malformed, "
-               "%llu FAULT reports, %llu safe-zero commands\n",
-               rows.size(), wall, static_cast<double>(rows.size()) / wall, static_cast<double>(rows.size()) * 1e-4 / wall,
-               rows.empty() ? 0.0 : 1e6 * cpu / static_cast<double>(rows.size()), 1e-3 * static_cast<double>(l.p50_ns),
-               1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns),
-               static_cast<unsigned long long>(c.missing_commands), static_cast<unsigned long long>(c.stale_commands),
-               static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(c.faults_reported),
-               static_cast<unsigned long long>(c.safe_zero_commands));
+  fmt::print(stderr,
+             "hil-plant: {} samples in {:.3f} s wall ({:.0f} samples/s, {:.2f}x real time); CPU {:.2f} us per sample\n"
+             "hil-plant: COMMAND latency p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} missing/late, {} stale, {} malformed, "
+             "{} FAULT reports, {} safe-zero commands\n",
+             rows.size(), wall, static_cast<double>(rows.size()) / wall, static_cast<double>(rows.size()) * 1e-4 / wall,
+             rows.empty() ? 0.0 : 1e6 * cpu / static_cast<double>(rows.size()), 1e-3 * static_cast<double>(l.p50_ns),
+             1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns), c.missing_commands, c.stale_commands,
+             c.malformed, c.faults_reported, c.safe_zero_commands);
   if (realtime)
-    std::fprintf(stderr, "hil-plant: real time: %llu deadline misses (%llu periods skipped), latest wake-up %.1f us late\n",
-                 static_cast<unsigned long long>(timer.deadline_misses()), static_cast<unsigned long long>(timer.skipped_periods()),
-                 1e-3 * static_cast<double>(timer.max_lateness_ns()));
+    fmt::print(stderr, "hil-plant: real time: {} deadline misses ({} periods skipped), latest wake-up {:.1f} us late\n",
+               timer.deadline_misses(), timer.skipped_periods(), 1e-3 * static_cast<double>(timer.max_lateness_ns()));
   try {
     if (log) log->close();
     if (!out_path.empty()) hostlib::write_file_atomically(out_path, loop::plant_csv(rows));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hil-plant: %s\n", e.what());
-    return status ? status : 2;
+    fmt::print(stderr, "hil-plant: {}\n", e.what());
+    return status ? status : hostlib::code(hostlib::Exit::bad_input);
   }
   return status;
 }

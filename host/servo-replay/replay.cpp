@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -10,6 +11,9 @@
 #include "twin_loop.hpp"
 
 namespace hddservo::replay {
+namespace {
+constexpr double kAdcMin = -32768, kAdcMax = 32767;  // the 16-bit ADC's codes
+}  // namespace
 
 std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const params::ParamSet& set) {
   std::vector<std::int32_t> counts;
@@ -18,8 +22,11 @@ std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const 
     const std::size_t c = input.column("adc_counts");
     for (std::size_t i = 0; i < input.rows.size(); ++i) {
       const double v = input.rows[i][c];
-      if (v != std::floor(v) || v < INT32_MIN || v > INT32_MAX)
+      if (v != std::floor(v))
         throw hostlib::CsvError(fmt::format("{}:{}: adc_counts: {} is not an integer count", input.source, input.line_numbers[i], v));
+      if (v < kAdcMin || v > kAdcMax)
+        throw hostlib::CsvError(fmt::format("{}:{}: adc_counts: {} is outside the 16-bit ADC's range [{}, {}]", input.source,
+                                            input.line_numbers[i], v, kAdcMin, kAdcMax));
       counts.push_back(static_cast<std::int32_t>(v));
     }
     return counts;
@@ -28,10 +35,7 @@ std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const 
     throw hostlib::CsvError(fmt::format("{}:1: needs an 'adc_counts' or an 'x_um' column", input.source));
   const std::size_t c = input.column("x_um");
   const double um_per_count = twin::param<params::ParamId::ldv_sensitivity>(set) * 10.0 / 32768.0;
-  for (const auto& row : input.rows) {
-    const double n = std::round(row[c] / um_per_count);
-    counts.push_back(static_cast<std::int32_t>(std::clamp(n, -2147483648.0, 2147483647.0)));
-  }
+  for (const auto& row : input.rows) counts.push_back(static_cast<std::int32_t>(std::clamp(std::round(row[c] / um_per_count), kAdcMin, kAdcMax)));
   return counts;
 }
 
@@ -44,45 +48,53 @@ ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int3
   twin::TwinLoop twin(set);
 
   ReplayResult result;
-  result.columns = {"k", "t_s", "adc_counts", "x_um", "v_um_s", "x_d_um", "dx_d_um_s", "ddx_d_um_s2", "e_um", "r_um_s",
-                    "u_V", "dac_counts", "sigma_hat_Vs_um", "m_hat_Vs2_um", "phi_hat_V", "w_hat_norm_V", "generation", "faults"};
-  if (options.with_twin) result.columns.insert(result.columns.end(), {"twin_u_V", "twin_sigma_hat", "twin_m_hat", "twin_phi_hat"});
+  result.samples.reserve(counts.size());
   const int nodes = set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>();
   double sum_e2 = 0;
-  for (std::size_t k = 0; k < counts.size(); ++k) {
-    const std::int16_t dac = loop->step(counts[k]);
-    const app::SampleRecord& s = loop->last();
-    const auto& est = loop->nn().estimates();
-    double w2 = 0;
-    for (int n = 0; n < nodes; ++n) w2 += std::pow(std::ldexp(static_cast<double>(est.w_hat(static_cast<std::size_t>(n)).raw), -59), 2);
-    const double e_um = std::ldexp(s.e.raw, -24);
+  for (const std::int32_t c : counts) {
+    (void)loop->step(c);
+    const loop::FirmwareSample f = loop::firmware_sample(*loop, nodes);
+    const double e_um = std::ldexp(f.record.e.raw, -24);
     sum_e2 += e_um * e_um;
-    if (s.adc_counts >= 32767 || s.adc_counts <= -32768) ++result.over_range_samples;
-    std::vector<double> row = {static_cast<double>(k), static_cast<double>(k) * 1e-4, static_cast<double>(s.adc_counts),
-                               std::ldexp(s.x.raw, -24), std::ldexp(s.v.raw, -14), std::ldexp(s.ref.x_d.raw, -24),
-                               std::ldexp(s.ref.dx_d.raw, -14), std::ldexp(s.ref.ddx_d.raw, -2), e_um,
-                               std::ldexp(s.r.raw, -14), std::ldexp(s.u.raw, -27), static_cast<double>(dac),
-                               std::ldexp(static_cast<double>(est.sigma_hat.raw), -70), std::ldexp(static_cast<double>(est.m_hat.raw), -83),
-                               std::ldexp(static_cast<double>(est.phi_hat.raw), -59), std::sqrt(w2),
-                               static_cast<double>(s.generation), static_cast<double>(s.faults)};
+    if (f.record.adc_counts >= 32767 || f.record.adc_counts <= -32768) ++result.over_range_samples;
     if (options.with_twin) {
-      const twin::TwinSample t = twin.step(counts[k]);
-      result.max_twin_difference_V = std::max(result.max_twin_difference_V, std::abs(t.u_V - row[10]));
-      row.insert(row.end(), {t.u_V, twin.estimates().sigma_hat, twin.estimates().m_hat, twin.estimates().phi_hat});
+      const twin::TwinSample t = twin.step(c);
+      result.max_twin_difference_V = std::max(result.max_twin_difference_V, std::abs(t.u_V - std::ldexp(f.record.u.raw, -27)));
+      result.twin.push_back({t.u_V, twin.estimates().sigma_hat, twin.estimates().m_hat, twin.estimates().phi_hat});
     }
-    result.rows.push_back(std::move(row));
+    result.samples.push_back(f);
   }
   result.rms_error_um = counts.empty() ? 0 : std::sqrt(sum_e2 / static_cast<double>(counts.size()));
   return result;
 }
 
 std::string to_csv(const ReplayResult& result) {
-  std::string out;
-  for (std::size_t j = 0; j < result.columns.size(); ++j) out += (j ? "," : "") + result.columns[j];
+  const bool twin = !result.twin.empty();
+  std::string out = loop::firmware_csv_header();
+  if (twin) out += ",twin_u_V,twin_sigma_hat_V_s_per_um,twin_m_hat_V_s2_per_um,twin_phi_hat_V";
   out += '\n';
-  for (const auto& row : result.rows) {
-    for (std::size_t j = 0; j < row.size(); ++j) out += fmt::format("{}{:.10g}", j ? "," : "", row[j]);
+  for (std::size_t k = 0; k < result.samples.size(); ++k) {
+    out += loop::firmware_csv_row(result.samples[k]);
+    if (twin) {
+      const auto& t = result.twin[k];
+      out += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g}", t.u_V, t.sigma_hat, t.m_hat, t.phi_hat);
+    }
     out += '\n';
+  }
+  return out;
+}
+
+std::string parameter_table() {
+  const auto defaults = params::default_params();
+  std::string out = fmt::format("{:<22} {:<8} {:<12} {:<24} {}\n", "name", "unit", "default", "range", "meaning");
+  for (std::size_t i = 0; i < params::kParamCount; ++i) {
+    const auto& p = hostlib::info(i);
+    const bool is_enum = (p.flags & params::kFlagEnum) != 0;
+    const std::string range = is_enum ? hostlib::enum_choices(i)
+                                      : fmt::format("[{:.6g}, {:.6g}]", hostlib::to_user(i, p.min_raw), hostlib::to_user(i, p.max_raw));
+    const std::string def = is_enum ? hostlib::enum_name(i, defaults.raw[i]) : fmt::format("{:.7g}", hostlib::to_user(i, defaults.raw[i]));
+    out += fmt::format("{:<22} {:<8} {:<12} {:<24} {}{}\n", p.name, p.unit.empty() ? "-" : p.unit, def, range, p.help,
+                       (p.flags & params::kFlagStopToChange) ? " (changed only while stopped)" : "");
   }
   return out;
 }

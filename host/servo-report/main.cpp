@@ -1,22 +1,24 @@
-// servo-report: metrics and plots of closed-loop runs (servo-fw --record, hddsim closed-loop).
+// servo-report: metrics and plots of closed-loop runs: the firmware record (docs/csv.md) that
+// servo-fw --out, hddsim closed-loop --out and servo-replay --out write.
 //
 //   servo-report --run PID=fw_pid.csv --run "adaptive NN=fw_nn.csv" --out-dir report/ [--title T]
 //
 // Prints the metrics table (Markdown) and writes report/metrics.md, report/tracking.png
 // (tracking error), report/command.png (control input) and report/estimates.png (the adaptive
-// law's estimates) with gnuplot. Exit status 0, or 2 for a bad input file (file and line named).
+// law's estimates) with gnuplot. Exit status: hostlib/cli.hpp (0 ok, 2 bad input: file and line
+// named, a transient not inside a run, gnuplot failing).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
-#include "hostlib/csv.hpp"
+#include "hostlib/cli.hpp"
+#include "hostlib/output_file.hpp"
 #include "loop/metrics.hpp"
 #include "loop/trajectory.hpp"
 
@@ -52,7 +54,7 @@ std::string metrics_table(const std::vector<Run>& runs, const loop::MetricOption
 
 // One data file per run for gnuplot: t, e, u, x, x_d, m_hat, sigma_hat, phi_hat, |W_hat|.
 void write_plot_data(const Run& r, const std::filesystem::path& file) {
-  std::string out = "# t_s e_um u_V x_um x_d_um m_hat sigma_hat phi_hat w_hat_norm\n";
+  std::string out = "# t_s e_um u_V x_um x_d_um m_hat_V_s2_per_um sigma_hat_V_s_per_um phi_hat_V w_hat_norm_V\n";
   for (const auto& f : r.samples) {
     const auto& s = f.record;
     out += fmt::format("{:.4f} {:.6g} {:.6g} {:.6g} {:.6g} {:.6g} {:.6g} {:.6g} {:.6g}\n", s.index * 1e-4, std::ldexp(s.e.raw, -24),
@@ -73,32 +75,36 @@ std::string plot_lines(const std::vector<Run>& runs, const std::filesystem::path
 
 int main(int argc, char** argv) {
   CLI::App app{"servo-report: metrics table and plots of closed-loop runs"};
+  hostlib::setup_cli(app);
   std::vector<std::string> run_args;
   std::string out_dir = "report", title = "closed loop";
   loop::MetricOptions options;
   bool no_plots = false;
   app.add_option("--run", run_args, "LABEL=FILE.csv (firmware record), repeatable")->required();
-  app.add_option("--out-dir", out_dir, "where metrics.md and the PNGs go");
+  app.add_option("--out-dir", out_dir, "where metrics.md and the PNGs go (created if missing)");
   app.add_option("--title", title, "plot title");
-  app.add_option("--transient-s", options.transient_s, "metrics use t >= this");
-  app.add_option("--settle-band", options.settle_band, "settling band as a fraction of the step");
+  app.add_option("--transient-s", options.transient_s, "metrics use t >= this (inside every run)")->check(hostlib::in_range(0, 3600, "s"));
+  app.add_option("--settle-band", options.settle_band, "settling band as a fraction of the step")->check(hostlib::in_range(1e-6, 1.0));
   app.add_flag("--no-plots", no_plots, "metrics only");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
 
   std::vector<Run> runs;
   try {
     for (const auto& a : run_args) {
       const auto eq = a.find('=');
-      if (eq == std::string::npos || eq == 0) throw std::runtime_error(fmt::format("--run {}: expected LABEL=FILE", a));
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument(fmt::format("--run {}: expected LABEL=FILE", a));
       Run r{a.substr(0, eq), a.substr(eq + 1), {}, {}};
       r.samples = loop::read_firmware_csv(r.path);
-      if (r.samples.empty()) throw std::runtime_error(fmt::format("{}: no samples", r.path));
-      r.metrics = loop::compute_metrics(r.samples, options);
+      try {
+        r.metrics = loop::compute_metrics(r.samples, options);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(fmt::format("{}: --transient-s: {}", r.path, e.what()));
+      }
       runs.push_back(std::move(r));
     }
     std::filesystem::create_directories(out_dir);
     const std::string table = metrics_table(runs, options);
-    std::printf("%s", table.c_str());
+    fmt::print("{}", table);
     hostlib::write_file_atomically(std::filesystem::path(out_dir) / "metrics.md",
                                    fmt::format("# {}\n\nMetrics over t >= {} s.\n\n{}", title, options.transient_s, table));
     if (no_plots) return 0;
@@ -119,13 +125,10 @@ int main(int argc, char** argv) {
         plot_lines(runs, dir, 7), plot_lines(runs, dir, 8), plot_lines(runs, dir, 9));
     hostlib::write_file_atomically(dir / "plots.gp", gp);
     const std::string cmd = fmt::format("gnuplot '{}'", (dir / "plots.gp").string());
-    if (std::system(cmd.c_str()) != 0) {
-      std::fprintf(stderr, "servo-report: gnuplot failed (is gnuplot-nox installed? scripts/setup installs it)\n");
-      return 2;
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servo-report: %s\n", e.what());
-    return 2;
+    if (std::system(cmd.c_str()) != 0)
+      throw std::runtime_error("gnuplot failed (is gnuplot-nox installed? scripts/setup installs it)");
+  } catch (...) {
+    return hostlib::exit_code_for_current_exception("servo-report");
   }
   return 0;
 }

@@ -3,11 +3,10 @@
 // asked for again.
 #include <fmt/format.h>
 
-#include <cstdio>
 #include <thread>
 
 #include "hil/telemetry_client.hpp"
-#include "hostlib/csv.hpp"
+#include "hostlib/output_file.hpp"
 #include "telemetry_cli.hpp"
 
 namespace servoctl {
@@ -79,17 +78,16 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
     if (cli.samples < 1 || cli.samples > 65535) throw std::invalid_argument(fmt::format("--samples {}: must be 1..65535", cli.samples));
     trig = parse_trigger(cli.trigger);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl capture: %s\n", e.what());
-    return 2;
+    fmt::print(stderr, "servoctl capture: {}\n", e.what());
+    return hostlib::code(hostlib::Exit::bad_input);
   }
   const auto samples = static_cast<std::uint16_t>(cli.samples);
   const auto n_signals = static_cast<std::uint32_t>(protocol::popcount16(mask));
   std::unique_ptr<TelemetryLink> link;
   try {
     link = std::make_unique<TelemetryLink>(bus, node, timeout);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 4;
+  } catch (...) {
+    return exit_code_for_current_exception();  // NoCan: 4
   }
   hil::CaptureAssembler got(mask, samples);
   const TelemetryLink::OnValue on_value = [&](std::uint32_t base, const protocol::ValueFrame& v) {
@@ -109,7 +107,7 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
                                 cli.samples, n_signals, a.data, n_signals));
     if (a.status != params::ParamStatus::ok)
       throw Refused(fmt::format("capture: refused: {} (signals {}, trigger {})", params::to_string(a.status), cli.signals, cli.trigger));
-    std::fprintf(stderr, "servoctl capture: armed: %u samples of %s at 10 kHz, trigger %s\n", samples, cli.signals.c_str(), cli.trigger.c_str());
+    fmt::print(stderr, "servoctl capture: armed: {} samples of {} at 10 kHz, trigger {}\n", samples, cli.signals, cli.trigger);
     // Wait for the trigger and the recording.
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(cli.wait_s * 1e9));
     std::uint8_t last_state = 0xFF;
@@ -117,7 +115,7 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
     for (;;) {
       const auto s = link->ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}, on_value);
       if (s.arg != last_state || s.data >= last_shown + samples / 10u + 1u) {
-        std::fprintf(stderr, "servoctl capture: %s, %u/%u samples\n", state_name(s.arg), s.data, samples);
+        fmt::print(stderr, "servoctl capture: {}, {}/{} samples\n", state_name(s.arg), s.data, samples);
         last_state = s.arg;
         last_shown = s.data;
       }
@@ -149,15 +147,15 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
       }
       first += count;
       if (first >= shown + samples / 4u || first == samples) {
-        std::fprintf(stderr, "servoctl capture: uploaded %u/%u samples\n", first, samples);
+        fmt::print(stderr, "servoctl capture: uploaded {}/{} samples\n", first, samples);
         shown = first;
       }
     }
     const std::uint32_t missing = got.missing_in(0, samples);
-    hostlib::write_file_atomically(cli.csv, got.csv(first_index));
-    std::fprintf(stderr, "servoctl capture: %u samples from index %u into %s; %u chunk(s) asked again, %u sample(s) missing, %llu inconsistent frame(s)\n",
-                 samples, first_index, cli.csv.c_str(), retries, missing, static_cast<unsigned long long>(got.inconsistent()));
-    return missing || got.inconsistent() ? 5 : 0;
+    hostlib::write_file_atomically(cli.out, got.csv(first_index));
+    fmt::print(stderr, "servoctl capture: {} samples from index {} into {}; {} chunk(s) asked again, {} sample(s) missing, {} inconsistent frame(s)\n",
+                 samples, first_index, cli.out, retries, missing, got.inconsistent());
+    return hostlib::code(missing || got.inconsistent() ? hostlib::Exit::data_lost : hostlib::Exit::ok);
   } catch (...) {
     return exit_code_for_current_exception();
   }

@@ -7,15 +7,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hal/socketcan/can_socket.hpp"
+#include "hostlib/cli.hpp"
+#include "hostlib/param_units.hpp"
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
+#include "request.hpp"
 #include "security/unlock_frames.hpp"
 
 namespace servoctl {
@@ -24,29 +27,11 @@ using protocol::ParamCommand;
 using protocol::ParamRequest;
 using protocol::ParamResponse;
 
-struct NoAnswer : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-struct Refused : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using hostlib::NoAnswer;
+using hostlib::Refused;
 
-// servoctl's exit code for the exception being handled, its message on stderr: 3 no answer from
-// the drive, 1 refused by the drive, 2 bad input or anything else. Call from a catch (...) block.
-inline int exit_code_for_current_exception() {
-  try {
-    throw;
-  } catch (const NoAnswer& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 3;
-  } catch (const Refused& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 2;
-  }
-}
+// servoctl's exit code for the exception being handled (hostlib/cli.hpp), its message on stderr.
+inline int exit_code_for_current_exception() { return hostlib::exit_code_for_current_exception("servoctl"); }
 
 class Drive {
  public:
@@ -152,19 +137,10 @@ class Drive {
     return a;
   }
 
-  // Sends f and waits for the first frame `match` accepts (others are skipped).
+  // Sends f and waits for the first classic standard frame `match` accepts (others are skipped).
   template <class Match>
   void exchange(const hal::CanFrame& f, Match match) {
-    if (can_.send(f) != hal::CanSendStatus::ok) throw NoAnswer(fmt::format("{}: could not send the request", can_.interface_name()));
-    const auto deadline = std::chrono::steady_clock::now() + timeout_;
-    for (;;) {
-      const auto left = deadline - std::chrono::steady_clock::now();
-      hal::CanFrame in;
-      if (left <= std::chrono::nanoseconds::zero() || !can_.receive_wait(in, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
-        throw NoAnswer(fmt::format("no answer from node {} on {} within {} ms: is the drive (servo-fw) running?", node_,
-                                   can_.interface_name(), timeout_.count()));
-      if (!in.extended && !in.fd && match(in)) return;
-    }
+    send_and_wait(can_, f, node_, timeout_, [&](const hal::CanFrame& in) { return !in.extended && !in.fd && match(in); });
   }
 
   hal::socketcan::CanSocket& can_;
@@ -175,7 +151,40 @@ class Drive {
 };
 
 inline double user(const Drive::Param& p, std::int32_t raw) { return std::ldexp(static_cast<double>(raw), -p.frac_bits); }
+// The host's table entry of the same name (for the names of enumerated values), if it has one.
+inline std::optional<std::size_t> local_index(const Drive::Param& p) { return params::index_of(std::string_view(p.name)); }
 inline std::string shown(const Drive::Param& p, std::int32_t raw) {
+  if (const auto i = local_index(p); i && (p.flags & params::kFlagEnum)) {
+    const std::string name = hostlib::enum_name(*i, raw);
+    if (name != std::to_string(raw)) return name;
+  }
   return p.unit.empty() ? fmt::format("{}", user(p, raw)) : fmt::format("{:.7g} {}", user(p, raw), p.unit);
+}
+// A value as the user typed it, in the drive's own units and limits: a number, or a name for an
+// enumerated parameter (`set controller pid`). Throws std::invalid_argument naming the limits.
+inline std::int32_t raw_value(const Drive::Param& p, double v) {
+  const double raw = std::round(std::ldexp(v, p.frac_bits));
+  if (!std::isfinite(v) || raw < p.min || raw > p.max)
+    throw std::invalid_argument(fmt::format("{}: {:.6g} is outside [{:.6g}, {:.6g}]{}{}", p.name, v, user(p, p.min), user(p, p.max),
+                                            p.unit.empty() ? "" : " ", p.unit));
+  return static_cast<std::int32_t>(raw);
+}
+inline std::int32_t parse_value(const Drive::Param& p, const std::string& text) {
+  const auto i = local_index(p);
+  if ((p.flags & params::kFlagEnum) && i)
+    if (const auto e = hostlib::enum_value(*i, text)) return raw_value(p, *e);
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size()) {
+    if ((p.flags & params::kFlagEnum) && i)
+      throw std::invalid_argument(fmt::format("{}: '{}' is not one of its choices ({}, or their numbers)", p.name, text, hostlib::enum_choices(*i)));
+    throw std::invalid_argument(fmt::format("{}: '{}' is not a number", p.name, text));
+  }
+  return raw_value(p, v);
 }
 }  // namespace servoctl

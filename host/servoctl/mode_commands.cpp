@@ -5,7 +5,6 @@
 // the drive refuses any write it discards what it staged, so nothing is half-applied.
 // Adaptation freeze / resume / reset is the drive's MODE command (applied at the next sample).
 #include <cmath>
-#include <cstdio>
 #include <utility>
 #include <vector>
 
@@ -13,13 +12,6 @@
 
 namespace servoctl {
 namespace {
-
-std::int32_t to_raw(const Drive::Param& p, double v) {
-  const double raw = std::round(std::ldexp(v, p.frac_bits));
-  if (!std::isfinite(v) || raw < p.min || raw > p.max)
-    throw std::invalid_argument(fmt::format("{}: {} is outside [{:.6g}, {:.6g}] {}", p.name, v, user(p, p.min), user(p, p.max), p.unit));
-  return static_cast<std::int32_t>(raw);
-}
 
 // Stages `writes` and commits them; returns the generation the next sample runs with.
 std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::string, double>>& writes, const char* what) {
@@ -29,7 +21,7 @@ std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::st
   std::vector<std::pair<const Drive::Param*, std::int32_t>> raw;
   for (const auto& [name, v] : writes) {
     const auto& p = drive.find(name);
-    raw.emplace_back(&p, to_raw(p, v));
+    raw.emplace_back(&p, raw_value(p, v));
   }
   for (const auto& [p, r] : raw) {
     const auto a = drive.ask({ParamCommand::write, 0, p->id, 0, r});
@@ -63,9 +55,9 @@ void ModeCommands::add(CLI::App& app) {
   stop = mode->add_subcommand("stop", "controller off (zero VCM current): the stopped state, in which board scaling may change");
   reference = mode->add_subcommand("reference", "reference type and shape (committed as one set)");
   reference->add_option("TYPE", ref_type)->required()->check(CLI::IsMember({"constant", "sine", "square", "step"}));
-  reference->add_option("--amplitude-um", amplitude_um, "A: sine offset + A sin(pi f t); square / step between offset and offset + A");
-  reference->add_option("--freq-hz", freq_hz, "f as in the paper: sin(pi f t); the square wave switches every 1/f s");
-  reference->add_option("--offset-um", offset_um, "offset");
+  reference->add_option("--amplitude-um", amplitude_um, "A: sine offset + A sin(pi f t); square / step between offset and offset + A (default: unchanged)");
+  reference->add_option("--freq-hz", freq_hz, "f as in the paper: sin(pi f t); the square wave switches every 1/f s (default: unchanged)");
+  reference->add_option("--offset-um", offset_um, "offset (default: unchanged)");
   adaptation = mode->add_subcommand("adaptation", "adaptive NN estimates: freeze | resume | reset");
   adaptation->add_option("WHAT", adapt_what)->required()->check(CLI::IsMember({"freeze", "resume", "reset"}));
 }
@@ -76,7 +68,7 @@ bool ModeCommands::run(Drive& drive) {
     const std::string l = stop->parsed() ? "off" : law;
     const char* what = stop->parsed() ? "mode stop" : start->parsed() ? "mode start" : "mode controller";
     const auto g = stage_and_commit(drive, {{"controller", law_value(l)}}, what);
-    std::printf("%s: controller %s, committed as generation %u\n", what, l.c_str(), g);
+    fmt::print("{}: controller {}, committed as generation {}\n", what, l, g);
   } else if (reference->parsed()) {
     // "step" is the square wave: x_d steps between offset and offset + A every 1/f s.
     const double type = ref_type == "constant" ? 0 : ref_type == "sine" ? 1 : 2;
@@ -85,13 +77,13 @@ bool ModeCommands::run(Drive& drive) {
     if (freq_hz) w.emplace_back("ref_freq", *freq_hz);
     if (offset_um) w.emplace_back("ref_offset", *offset_um);
     const auto g = stage_and_commit(drive, w, "mode reference");
-    std::printf("mode reference: %s, committed as generation %u\n", ref_type.c_str(), g);
+    fmt::print("mode reference: {}, committed as generation {}\n", ref_type, g);
   } else if (adaptation->parsed()) {
     const std::uint8_t v = adapt_what == "freeze" ? protocol::kAdaptationFreeze
                            : adapt_what == "resume" ? protocol::kAdaptationRun
                                                     : protocol::kAdaptationReset;
     Drive::ok(drive.ask({ParamCommand::mode, 0, protocol::kModeAdaptation, v, 0}), "mode adaptation");
-    std::printf("mode adaptation: %s\n", adapt_what.c_str());
+    fmt::print("mode adaptation: {}\n", adapt_what);
   }
   return true;
 }

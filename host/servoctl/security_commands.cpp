@@ -4,7 +4,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
-#include <cstdio>
+#include <fmt/format.h>
 
 #include "commands.hpp"
 #include "persist/param_store.hpp"
@@ -48,7 +48,7 @@ bool SecurityCommands::run(Drive& drive) {
   if (unlock->parsed()) {
     struct stat st {};
     if (::stat(key_file.c_str(), &st) == 0 && (st.st_mode & 077) != 0)
-      std::fprintf(stderr, "servoctl: warning: %s is readable by group or others (chmod 600 it)\n", key_file.c_str());
+      fmt::print(stderr, "servoctl: warning: {} is readable by group or others (chmod 600 it)\n", key_file);
     std::string error;
     const auto key = hddservo::unlock::read_key_file(key_file, &error);
     if (!key) throw std::invalid_argument(error);
@@ -57,38 +57,38 @@ bool SecurityCommands::run(Drive& drive) {
     const auto c = drive.ask_security({SecurityCommand::challenge_request, static_cast<std::uint8_t>(security::Purpose::configure)});
     if (!c.is_challenge) {
       refused_if(c.ack, "unlock");
-      std::printf("unlock: %s\n", describe(c.ack).c_str());
+      fmt::print("unlock: {}\n", describe(c.ack));
       return true;
     }
     const security::Tag r = hddservo::unlock::compute_response(*key, c.challenge, id);
     const auto a = drive.send_response(r);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     refused_if(a.ack, "unlock");
-    std::printf("unlocked: %s (challenge %s, response %s, round trip %.2f ms)\n", describe(a.ack).c_str(),
-                hex(c.challenge.data(), c.challenge.size()).c_str(), hex(r.data(), r.size()).c_str(), ms);
+    fmt::print("unlocked: {} (challenge {}, response {}, round trip {:.2f} ms)\n", describe(a.ack),
+                hex(c.challenge.data(), c.challenge.size()), hex(r.data(), r.size()), ms);
     return true;
   }
   if (lock->parsed()) {
     const auto a = drive.ask_security({SecurityCommand::lock, 0});
     refused_if(a.ack, "lock");
-    std::printf("lock: %s\n", describe(a.ack).c_str());
+    fmt::print("lock: {}\n", describe(a.ack));
     return true;
   }
   if (status->parsed()) {
     const auto a = drive.ask_security({SecurityCommand::status, 0});
     refused_if(a.ack, "status");
-    std::printf("write lock: %s\n", describe(a.ack).c_str());
+    fmt::print("write lock: {}\n", describe(a.ack));
     const auto g = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
     if (g.status != params::ParamStatus::ok) return true;  // a drive without STATE
-    std::printf("generation: %u%s\n", g.data, (g.arg & protocol::kStateCommitPending) ? " (a commit is pending)" : "");
-    std::printf("staged changes: %s\n", (g.arg & protocol::kStateStagedChanges) ? "yes (commit or discard them)" : "none");
+    fmt::print("generation: {}{}\n", g.data, (g.arg & protocol::kStateCommitPending) ? " (a commit is pending)" : "");
+    fmt::print("staged changes: {}\n", (g.arg & protocol::kStateStagedChanges) ? "yes (commit or discard them)" : "none");
     const auto b = drive.ask({ParamCommand::state, 0, protocol::kStateBoot, 0, 0});
     if (!(g.arg & protocol::kStateStorage) || b.arg == protocol::kNoStorage) {
-      std::printf("storage: none\n");
+      fmt::print("storage: none\n");
     } else if (b.arg <= 1) {
-      std::printf("storage: booted from slot %s, generation %u\n", b.arg == 0 ? "A" : "B", b.data);
+      fmt::print("storage: booted from slot {}, generation {}\n", b.arg == 0 ? "A" : "B", b.data);
     } else if (b.arg <= static_cast<std::uint8_t>(persist::LoadStatus::defaults_flash_error)) {
-      std::printf("storage: booted with the table %s\n", persist::to_string(static_cast<persist::LoadStatus>(b.arg)).data());
+      fmt::print("storage: booted with the table {}\n", persist::to_string(static_cast<persist::LoadStatus>(b.arg)).data());
     }
     return true;
   }

@@ -1,8 +1,6 @@
 // servoctl save / load / defaults: the drive's parameter storage (docs/persistence.md). SAVE
 // writes the active set; LOAD and DEFAULTS only stage a set, which `servoctl commit` applies at a
 // sample boundary (or `servoctl discard` drops).
-#include <cstdio>
-
 #include "commands.hpp"
 #include "persist/param_store.hpp"
 
@@ -34,19 +32,19 @@ bool StoreCommands::run(Drive& drive) {
       throw Refused(fmt::format("save: failed: {}; the previously stored set is intact", why));
     }
     Drive::ok(r, "save");
-    std::printf("save: active set stored in slot %s, generation %u\n", slot_name(r.arg).c_str(), r.data);
+    fmt::print("save: active set stored in slot {}, generation {}\n", slot_name(r.arg), r.data);
     return true;
   }
   if (load->parsed()) {
     const auto r = drive.ask({ParamCommand::load, 0, 0, 0, 0});
     if (r.status == params::ParamStatus::wrong_state) throw Refused(fmt::format("load: nothing loaded: {}", load_status(r.arg)));
     Drive::ok(r, "load");
-    std::printf("load: staged the stored set of slot %s, generation %u (commit to apply, discard to drop)\n", slot_name(r.arg).c_str(), r.data);
+    fmt::print("load: staged the stored set of slot {}, generation {} (commit to apply, discard to drop)\n", slot_name(r.arg), r.data);
     return true;
   }
   if (defaults->parsed()) {
     Drive::ok(drive.ask({ParamCommand::defaults, 0, 0, 0, 0}), "defaults");
-    std::printf("defaults: staged the table defaults (commit to apply, discard to drop)\n");
+    fmt::print("defaults: staged the table defaults (commit to apply, discard to drop)\n");
     return true;
   }
   return false;

@@ -1,10 +1,9 @@
-// servoctl stream: STREAM_START, collect TELEMETRY frames for --duration, STREAM_STOP, CSV.
+// servoctl stream: STREAM_START, collect TELEMETRY frames for --duration-s, STREAM_STOP, CSV.
 #include <fmt/format.h>
 
-#include <cstdio>
 
 #include "hil/telemetry_client.hpp"
-#include "hostlib/csv.hpp"
+#include "hostlib/output_file.hpp"
 #include "telemetry_cli.hpp"
 
 namespace servoctl {
@@ -16,16 +15,15 @@ int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t nod
     if (cli.decimation < 1 || cli.decimation > 65535)
       throw std::invalid_argument(fmt::format("--decimation {}: must be 1..65535 (every Nth sample)", cli.decimation));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl stream: %s\n", e.what());
-    return 2;
+    fmt::print(stderr, "servoctl stream: {}\n", e.what());
+    return hostlib::code(hostlib::Exit::bad_input);
   }
   const auto decimation = static_cast<std::uint16_t>(cli.decimation);
   std::unique_ptr<TelemetryLink> link;
   try {
     link = std::make_unique<TelemetryLink>(bus, node, timeout);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 4;
+  } catch (...) {
+    return exit_code_for_current_exception();  // NoCan: 4
   }
   hil::StreamAssembler stream(mask, decimation);
   bool started = false;
@@ -39,7 +37,7 @@ int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t nod
     if (r.status != params::ParamStatus::ok)
       throw Refused(fmt::format("stream: refused: {} (signals {}, decimation {})", params::to_string(r.status), cli.signals, cli.decimation));
     started = true;
-    std::fprintf(stderr, "servoctl stream: %s every %d samples (%.1f Hz), %u frames per sample, for %.1f s\n", cli.signals.c_str(),
+    fmt::print(stderr, "servoctl stream: {} every {} samples ({:.1f} Hz), {} frames per sample, for {:.1f} s\n", cli.signals,
                  cli.decimation, 1e4 / cli.decimation, r.arg, cli.duration_s);
     link->receive_for(std::chrono::nanoseconds(static_cast<std::int64_t>(cli.duration_s * 1e9)), on_value);
     const auto s = link->ask({protocol::TelemetryCommand::stream_stop, 0, 0, 0, 0, 0, 0}, on_value);
@@ -51,19 +49,19 @@ int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t nod
   }
   stream.finish(produced);
   try {
-    hostlib::write_file_atomically(cli.csv, hil::telemetry_csv(stream.rows(), mask));
+    hostlib::write_file_atomically(cli.out, hil::telemetry_csv(stream.rows(), mask));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "servoctl: %s\n", e.what());
-    return 2;
+    fmt::print(stderr, "servoctl: {}\n", e.what());
+    return hostlib::code(hostlib::Exit::bad_input);
   }
-  std::fprintf(stderr, "servoctl stream: %zu samples into %s; %llu frames received, %llu lost, %llu inconsistent\n", stream.rows().size(),
-               cli.csv.c_str(), static_cast<unsigned long long>(stream.received()), static_cast<unsigned long long>(stream.lost()),
-               static_cast<unsigned long long>(stream.inconsistent()));
+  fmt::print(stderr, "servoctl stream: {} samples into {}; {} frames received, {} lost, {} inconsistent\n", stream.rows().size(),
+               cli.out, stream.received(), stream.lost(),
+               stream.inconsistent());
   if (produced == 0) {
-    std::fprintf(stderr, "servoctl stream: no telemetry: is the drive running samples (a plant or the sample timer)?\n");
-    return 3;
+    fmt::print(stderr, "servoctl stream: no telemetry: is the drive running samples (a plant or the sample timer)?\n");
+    return hostlib::code(hostlib::Exit::no_answer);
   }
-  return stream.lost() || stream.inconsistent() ? 5 : 0;
+  return hostlib::code(stream.lost() || stream.inconsistent() ? hostlib::Exit::data_lost : hostlib::Exit::ok);
 }
 
 }  // namespace servoctl

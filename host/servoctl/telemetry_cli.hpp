@@ -23,7 +23,7 @@ using namespace hddservo;
 struct TelemetryCli {
   CLI::App* stream = nullptr;
   CLI::App* capture = nullptr;
-  std::string csv, signals = "e,u";
+  std::string out, signals = "e,u";
   int decimation = 20;
   double duration_s = 1.0;
   int samples = 1000;
@@ -32,8 +32,8 @@ struct TelemetryCli {
 };
 
 void add_telemetry_commands(CLI::App& app, TelemetryCli& cli);
-// Exit status as servoctl's: 0 ok, 1 refused, 2 bad arguments, 3 no answer / no data, 4 CAN setup,
-// 5 frames lost or inconsistent (the CSV is written, missing values empty).
+// Exit status as servoctl's (hostlib/cli.hpp): 0 ok, 1 refused, 2 bad arguments, 3 no answer / no
+// data, 4 CAN setup, 5 frames lost or inconsistent (the CSV is written, missing values empty).
 int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
 int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
 
@@ -42,7 +42,8 @@ class TelemetryLink {
  public:
   TelemetryLink(const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
   using OnValue = std::function<void(std::uint32_t base, const protocol::ValueFrame&)>;
-  // Sends the request and waits for its answer; data frames arriving meanwhile go to on_value.
+  // Sends the request and waits for its answer (send_and_wait); data frames arriving meanwhile go
+  // to on_value. Throws hostlib::NoCan from the constructor when the interface cannot be opened.
   protocol::TelemetryResponse ask(protocol::TelemetryRequest q, const OnValue& on_value);
   // Data frames for up to `wait` (returns early after `quiet` without any frame, if given).
   void receive_for(std::chrono::nanoseconds wait, const OnValue& on_value, std::chrono::nanoseconds quiet = std::chrono::nanoseconds::max());

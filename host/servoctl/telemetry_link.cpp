@@ -12,7 +12,11 @@ TelemetryLink::TelemetryLink(const std::string& bus, std::uint8_t node, std::chr
   o.filters = {hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, node), 0x7FF, false},
                hal::CanFilter{protocol::frame_id(protocol::kTelemetryBase, node), 0x7FF, false},
                hal::CanFilter{protocol::frame_id(protocol::kCaptureDataBase, node), 0x7FF, false}};
-  can_ = std::make_unique<hal::socketcan::CanSocket>(bus, o);
+  try {
+    can_ = std::make_unique<hal::socketcan::CanSocket>(bus, o);
+  } catch (const std::exception& e) {
+    throw hostlib::NoCan(e.what());
+  }
 }
 
 bool TelemetryLink::dispatch(const hal::CanFrame& f, const OnValue& on_value, std::optional<protocol::TelemetryResponse>* response,
@@ -36,17 +40,12 @@ protocol::TelemetryResponse TelemetryLink::ask(protocol::TelemetryRequest q, con
   hal::CanFrame f{};
   f.id = protocol::frame_id(protocol::kParamRequestBase, node_);
   f.length = protocol::encode(q, f.data.data());
-  if (can_->send(f) != hal::CanSendStatus::ok) throw NoAnswer(fmt::format("{}: could not send the request", can_->interface_name()));
-  const auto deadline = std::chrono::steady_clock::now() + timeout_;
   std::optional<protocol::TelemetryResponse> r;
-  while (!r) {
-    const auto left = deadline - std::chrono::steady_clock::now();
-    hal::CanFrame in;
-    if (left <= std::chrono::nanoseconds::zero() || !can_->receive_wait(in, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
-      throw NoAnswer(fmt::format("no answer from node {} on {} within {} ms: is the drive (servo-fw) running?", node_, can_->interface_name(),
-                                 timeout_.count()));
+  // Data frames arriving meanwhile are dispatched to on_value, not dropped.
+  send_and_wait(*can_, f, node_, timeout_, [&](const hal::CanFrame& in) {
     dispatch(in, on_value, &r, q.seq);
-  }
+    return r.has_value();
+  });
   return *r;
 }
 
@@ -67,22 +66,18 @@ void TelemetryLink::receive_for(std::chrono::nanoseconds wait, const OnValue& on
 
 void add_telemetry_commands(CLI::App& app, TelemetryCli& cli) {
   cli.stream = app.add_subcommand("stream", "cyclic telemetry of chosen signals into a CSV (user units)");
-  cli.stream->add_option("--csv", cli.csv, "output file")->required();
-  cli.stream->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,w_hat_max,faults,generation")
-      ->capture_default_str();
-  cli.stream->add_option("--decimation", cli.decimation, "every Nth sample (1..65535)")->capture_default_str();
-  cli.stream->add_option("--duration", cli.duration_s, "seconds of streaming")->capture_default_str()->check(CLI::PositiveNumber);
+  cli.stream->add_option("--out", cli.out, "output CSV (docs/csv.md)")->required()->check(hostlib::output_file());
+  cli.stream->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,w_hat_max,faults,generation");
+  cli.stream->add_option("--decimation", cli.decimation, "every Nth sample (1..65535)");
+  cli.stream->add_option("--duration-s", cli.duration_s, "time to stream")->check(hostlib::in_range(1e-3, 86400, "s"));
   cli.capture = app.add_subcommand("capture", "triggered capture at the full 10 kHz, uploaded into a CSV (user units)");
-  cli.capture->add_option("--csv", cli.csv, "output file")->required();
-  cli.capture->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,faults,generation")
-      ->capture_default_str();
-  cli.capture->add_option("--samples", cli.samples, "samples to record (the buffer holds 16384 / signals)")->capture_default_str();
+  cli.capture->add_option("--out", cli.out, "output CSV (docs/csv.md)")->required()->check(hostlib::output_file());
+  cli.capture->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,faults,generation");
+  cli.capture->add_option("--samples", cli.samples, "samples to record (the buffer holds 16384 / signals)");
   cli.capture->add_option("--trigger", cli.trigger,
-                          "now | step[:LEVEL_um] (reference edge, default 0.25 um) | rising:SIGNAL:LEVEL | falling:SIGNAL:LEVEL (user units)")
-      ->capture_default_str();
-  cli.capture->add_option("--wait", cli.wait_s, "give up when the trigger has not come after this many seconds")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+                          "now | step[:LEVEL_um] (reference edge, default 0.25 um) | rising:SIGNAL:LEVEL | falling:SIGNAL:LEVEL (user units)");
+  cli.capture->add_option("--wait-s", cli.wait_s, "give up when the trigger and the recording have not come after this long")
+      ->check(hostlib::in_range(1e-3, 86400, "s"));
 }
 
 }  // namespace servoctl

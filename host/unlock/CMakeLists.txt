@@ -7,4 +7,4 @@ target_include_directories(hddservo_unlock PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(hddservo_unlock PUBLIC hddservo_core)
 
 add_executable(servo-unlock-response src/main.cpp)
-target_link_libraries(servo-unlock-response PRIVATE hddservo_unlock CLI11::CLI11)
+target_link_libraries(servo-unlock-response PRIVATE hddservo_unlock hddservo_hostlib CLI11::CLI11)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A PID gain changed over CAN mid-run, from the firmware record (servo-fw --record).
+"""A PID gain changed over CAN mid-run, from the firmware record (servo-fw --out).
 
     gain_change.py fw_gain.csv --kp-old 0.02618 --kp-new 0.05236 [--kd 4.4e-5]
                    [--transient-s 0.5] [--settle-s 0.1]

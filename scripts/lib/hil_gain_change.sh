@@ -14,7 +14,7 @@ sc() { "$bin/servoctl" --bus "$bus" --timeout-ms 5000 "$@"; }
 echo "demo: gain change: servo-fw (pid, sine200, write lock on) and hil-plant on $bus, $seconds s of simulated time (lockstep)"
 # --peer-timeout-s: the plant starts only after the unlock and the staged write (seconds in a VM).
 "$bin/servo-fw" --bus "$bus" --scenario sine200 --controller pid --key-file "$key" --unlock-timeout-s 120 \
-  --peer-timeout-s 120 --record "$out/fw_gain.csv" 2>"$out/fw_gain.log" &
+  --peer-timeout-s 120 --out "$out/fw_gain.csv" 2>"$out/fw_gain.log" &
 fw=$!
 i=0
 while [ $i -lt 120 ] && ! grep -q "waiting for SAMPLE" "$out/fw_gain.log"; do sleep 0.5; i=$((i + 1)); done

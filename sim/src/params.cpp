@@ -2,15 +2,14 @@
 #include "sim/params.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <toml++/toml.h>
 
-#ifndef HDDSERVO_SIM_PRESET_DIR
-#error "HDDSERVO_SIM_PRESET_DIR must be defined by the build"
-#endif
+#include "preset_text.hpp"
 
 namespace hddservo::sim {
 namespace {
@@ -207,12 +206,12 @@ void validate(const PlantParams& p, const std::string& where) {
   require_positive(p.numerics.max_substep_s, where, "numerics.max_substep_s");
 }
 
-PlantParams load_plant_file(const std::filesystem::path& file) {
-  const std::string where = "plant file '" + file.string() + "'";
-  if (!std::filesystem::exists(file)) fail(where, "does not exist");
+namespace {
+// `source` is the file name, or "preset 'hdd'"; `where` names it in messages.
+PlantParams parse_plant(std::string_view text, const std::string& source, const std::string& where) {
   toml::table root;
   try {
-    root = toml::parse_file(file.string());
+    root = toml::parse(text, source);
   } catch (const toml::parse_error& error) {
     std::ostringstream out;
     out << "line " << error.source().begin.line << ", column " << error.source().begin.column << ": "
@@ -221,7 +220,7 @@ PlantParams load_plant_file(const std::filesystem::path& file) {
   }
 
   PlantParams p;
-  p.source = file.string();
+  p.source = source;
   {
     std::set<std::string> known = {"name", "rigid_body", "friction", "modes", "disturbance", "sensor", "dac", "numerics"};
     for (const auto& [key, value] : root) {
@@ -347,8 +346,45 @@ PlantParams load_plant_file(const std::filesystem::path& file) {
   return p;
 }
 
-std::filesystem::path preset_directory() { return std::filesystem::path(HDDSERVO_SIM_PRESET_DIR); }
+}  // namespace
 
-PlantParams load_preset(const std::string& name) { return load_plant_file(preset_directory() / (name + ".toml")); }
+PlantParams load_plant_file(const std::filesystem::path& file) {
+  const std::string where = "plant file '" + file.string() + "'";
+  if (!std::filesystem::exists(file)) fail(where, "does not exist");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) fail(where, "cannot be opened");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_plant(text.str(), file.string(), where);
+}
+
+std::vector<std::string> preset_names() {
+  std::vector<std::string> names;
+  for (const auto& preset : detail::kPresets) names.emplace_back(preset.name);
+  return names;
+}
+
+PlantParams load_preset(const std::string& name) {
+  for (const auto& preset : detail::kPresets)
+    if (preset.name == name) return parse_plant(preset.text, "preset '" + name + "'", "plant preset '" + name + "'");
+  std::string known;
+  for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::runtime_error("unknown plant preset '" + name + "' (presets: " + known + ")");
+}
+
+bool names_a_file(const std::string& plant) {
+  return plant.find('/') != std::string::npos || (plant.size() > 5 && plant.ends_with(".toml"));
+}
+
+PlantParams load_plant(const std::string& preset_or_file) {
+  if (preset_or_file.empty()) throw std::runtime_error("--plant: empty (a preset name or a plant file)");
+  if (names_a_file(preset_or_file)) return load_plant_file(preset_or_file);
+  for (const auto& preset : detail::kPresets)
+    if (preset.name == preset_or_file) return load_preset(preset_or_file);
+  std::string known;
+  for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::runtime_error("plant '" + preset_or_file + "' is neither a preset (" + known +
+                           ") nor a plant file (a path with '/' or a name ending in .toml)");
+}
 
 }  // namespace hddservo::sim

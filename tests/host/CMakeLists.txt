@@ -7,3 +7,10 @@ gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS host)
 add_test(NAME host.servo_report_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/servo_report_cli.sh $<TARGET_FILE:hddsim> $<TARGET_FILE:servo-report>)
 set_tests_properties(host.servo_report_cli PROPERTIES LABELS host TIMEOUT 120)
+# Every tool's command line: exit codes, defaults in --help, validation, presets from a copied
+# binary, servo-report reading servo-replay's output.
+add_test(NAME host.tool_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_cli.sh ${CMAKE_CURRENT_BINARY_DIR}/tool_cli $<TARGET_FILE:hddsim>
+                 $<TARGET_FILE:servoctl> $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant> $<TARGET_FILE:servo-report>
+                 $<TARGET_FILE:servo-replay> $<TARGET_FILE:can-bus-load> $<TARGET_FILE:servo-unlock-response>)
+set_tests_properties(host.tool_cli PROPERTIES LABELS host TIMEOUT 300)

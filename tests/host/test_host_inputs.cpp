@@ -6,12 +6,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <unistd.h>
 
 #include "app/servo_loop.hpp"
+#include "hostlib/cli.hpp"
 #include "hostlib/csv.hpp"
+#include "hostlib/output_file.hpp"
 #include "hostlib/param_file.hpp"
 #include "hostlib/param_units.hpp"
+#include "loop/metrics.hpp"
+#include "loop/trajectory.hpp"
 #include "params/scenarios.hpp"
 #include "replay.hpp"
 
@@ -73,6 +79,7 @@ TEST(Csv, BadRowsNameTheirLine) {
   EXPECT_EQ(err("a\n1\n1e999\n"), "in.csv:3: column 'a': '1e999' is not a number");
   EXPECT_EQ(err("a\n1.5.2\n"), "in.csv:2: column 'a': '1.5.2' is not a number");
   EXPECT_EQ(err("# only a comment\n"), "in.csv: empty file (no header row)");
+  EXPECT_EQ(err("adc_counts\n"), "in.csv: no data rows after the header (line 1)");
   const auto t = hostlib::parse_csv("# recorded 2026-12-13\nadc_counts\n\n5\n-7\n", "in.csv");
   ASSERT_EQ(t.rows.size(), 2u);
   EXPECT_EQ(t.line_numbers[1], 5u);
@@ -87,13 +94,116 @@ TEST(Replay, IsBitExactWithServoLoopAndRejectsFractionalCounts) {
   app::ServoLoop loop;
   std::size_t bad = 0;
   ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
-  for (std::size_t k = 0; k < counts.size(); ++k) ASSERT_EQ(result.rows[k][11], loop.step(counts[k])) << k;
+  for (std::size_t k = 0; k < counts.size(); ++k) ASSERT_EQ(result.samples[k].record.dac_counts, loop.step(counts[k])) << k;
   EXPECT_LT(result.max_twin_difference_V, 5.0 / 32768);
 
   const auto table = hostlib::parse_csv("adc_counts\n1\n2.5\n", "rec.csv");
   EXPECT_THROW(replay::adc_counts_from(table, set), hostlib::CsvError);
+  // Positions beyond the sensor's +-80 um read the ADC's rails, as the converter would.
   const auto positions = hostlib::parse_csv("x_um\n0.0024414\n-80\n100\n", "pos.csv");
-  EXPECT_EQ(replay::adc_counts_from(positions, set), (std::vector<std::int32_t>{1, -32768, 40960}));
+  EXPECT_EQ(replay::adc_counts_from(positions, set), (std::vector<std::int32_t>{1, -32768, 32767}));
+}
+
+TEST(Replay, CountsOutsideTheSixteenBitAdcAreRefusedWithTheirLine) {
+  const auto set = params::default_params();
+  const auto err = [&](const std::string& text) {
+    try {
+      replay::adc_counts_from(hostlib::parse_csv(text, "rec.csv"), set);
+    } catch (const hostlib::CsvError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(err("adc_counts\n0\n70000\n"), "rec.csv:3: adc_counts: 70000 is outside the 16-bit ADC's range [-32768, 32767]");
+  EXPECT_EQ(err("adc_counts\n-32769\n"), "rec.csv:2: adc_counts: -32769 is outside the 16-bit ADC's range [-32768, 32767]");
+  EXPECT_EQ(err("adc_counts\n-32768\n32767\n"), "");
+}
+
+// servo-replay's output is the firmware record: servo-report's reader takes it, sample for sample.
+TEST(Replay, OutputReadsBackAsTheFirmwareRecord) {
+  auto set = params::default_params();
+  params::apply_scenario(set, params::Scenario::step5);
+  std::vector<std::int32_t> counts;
+  for (int k = 0; k < 500; ++k) counts.push_back(k % 7 * 3 - 9);
+  const auto result = replay::run_replay(set, counts, replay::ReplayOptions{true});
+  const auto dir = std::filesystem::temp_directory_path() / ("replay_read_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  hostlib::write_file_atomically(dir / "signals.csv", replay::to_csv(result));
+  const auto back = loop::read_firmware_csv((dir / "signals.csv").string());
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(back.size(), counts.size());
+  for (std::size_t k = 0; k < back.size(); ++k) {
+    const auto& a = back[k].record;
+    const auto& b = result.samples[k].record;
+    ASSERT_EQ(a.index, b.index);
+    ASSERT_EQ(a.dac_counts, b.dac_counts) << k;
+    ASSERT_EQ(a.u.raw, b.u.raw) << k;
+    ASSERT_EQ(a.e.raw, b.e.raw) << k;
+    ASSERT_EQ(a.ref.ddx_d.raw, b.ref.ddx_d.raw) << k;
+    ASSERT_EQ(back[k].sigma_hat, result.samples[k].sigma_hat) << k;
+  }
+  const auto m = loop::compute_metrics(back, loop::MetricOptions{0.0, 0.05});
+  EXPECT_GT(m.rms_command_V, 0.0);
+}
+
+TEST(Metrics, ATransientOutsideTheRunIsRefused) {
+  std::vector<loop::FirmwareSample> run(1000);  // 0.1 s
+  for (std::size_t k = 0; k < run.size(); ++k) run[k].record.index = static_cast<std::uint32_t>(k);
+  EXPECT_NO_THROW(loop::compute_metrics(run, {0.0999, 0.05}));
+  const auto message = [&](double transient_s) {
+    try {
+      loop::compute_metrics(run, {transient_s, 0.05});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message(-1), "transient -1 s: must be 0 s or more");  // was cast to size_t
+  EXPECT_EQ(message(0.1), "transient 0.1 s: not inside the run (1000 samples, 0.1000 s): no samples left for the metrics");
+  EXPECT_NE(message(5), "");
+  EXPECT_THROW(loop::compute_metrics({}, {0.0, 0.05}), std::invalid_argument);  // an empty run
+}
+
+TEST(UserValues, ChoicesAreAcceptedByName) {
+  const auto controller = *params::index_of(ParamId::controller);
+  EXPECT_EQ(hostlib::parse_user_value(controller, "pid").raw, 1);
+  EXPECT_EQ(hostlib::parse_user_value(controller, "2").raw, 2);
+  EXPECT_EQ(hostlib::parse_user_value(controller, "fast").error, "controller: 'fast' is not one of its choices (off | pid | nn)");
+  const auto kp = *params::index_of(ParamId::pid_kp);
+  EXPECT_EQ(hostlib::parse_user_value(kp, "pid").error, "pid_kp: 'pid' is not a number");
+  EXPECT_EQ(hostlib::enum_choices(*params::index_of(ParamId::ref_type)), "constant | sine | square");
+  const auto set = hostlib::apply_settings(params::default_params(), {"controller=pid", "nn_k=5e-5"});
+  EXPECT_EQ(set.get<ParamId::controller>(), 1);
+  EXPECT_THROW(hostlib::apply_settings(params::default_params(), {"controller"}), hostlib::ParamFileError);
+  EXPECT_THROW(hostlib::apply_scenario_name(params::default_params(), "sine300"), hostlib::ParamFileError);
+}
+
+TEST(ParamTable, ListsEveryParameterWithUnitRangeAndDefault) {
+  const std::string table = replay::parameter_table();
+  for (const auto& p : params::kParamTable) EXPECT_NE(table.find(std::string(p.name) + " "), std::string::npos) << p.name;
+  EXPECT_NE(table.find("off | pid | nn"), std::string::npos) << table;
+  EXPECT_NE(table.find("V*s/um"), std::string::npos) << table;
+  EXPECT_NE(table.find("[0, 0.0078"), std::string::npos) << table;  // nn_k's range
+}
+
+TEST(ExitCodes, EachOutcomeHasItsCode) {
+  const auto status_of = [](auto thrower) {
+    try {
+      thrower();
+    } catch (...) {
+      return hostlib::exit_code_for_current_exception("test");
+    }
+    return -1;
+  };
+  EXPECT_EQ(status_of([] { throw hostlib::Refused("locked"); }), 1);
+  EXPECT_EQ(status_of([] { throw std::invalid_argument("bad"); }), 2);
+  EXPECT_EQ(status_of([] { throw hostlib::CsvError("in.csv:3: bad"); }), 2);
+  EXPECT_EQ(status_of([] { throw hostlib::NoAnswer("silent"); }), 3);
+  EXPECT_EQ(status_of([] { throw hostlib::NoCan("no vcan0"); }), 4);
+  EXPECT_EQ(status_of([] { throw hostlib::DataLost("gaps"); }), 5);
+  const std::string footer = hostlib::exit_codes_help();
+  for (const char* code : {"0 ok", "1 refused", "2 bad input", "3 no answer", "4 no CAN", "5 data lost"})
+    EXPECT_NE(footer.find(code), std::string::npos) << code;
 }
 
 TEST(ReplayTool, MalformedInputExitsWithTwoAndNamesTheLine) {

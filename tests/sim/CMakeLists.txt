@@ -12,15 +12,13 @@ add_executable(sim_tests
   test_hysteresis.cpp
 )
 target_link_libraries(sim_tests PRIVATE hddservo_sim GTest::gtest_main)
-target_compile_definitions(sim_tests PRIVATE HDDSERVO_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(sim_tests PRIVATE HDDSERVO_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
+                                             HDDSERVO_PRESET_SOURCE_DIR="${PROJECT_SOURCE_DIR}/sim/presets")
 gtest_discover_tests(sim_tests TEST_PREFIX "sim." DISCOVERY_TIMEOUT 60)
 
 if(TARGET hddsim_lib)
-  add_executable(hddsim_tests test_hddsim_io.cpp)
-  target_link_libraries(hddsim_tests PRIVATE hddsim_lib GTest::gtest_main)
-  target_compile_definitions(hddsim_tests PRIVATE HDDSERVO_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
-  gtest_discover_tests(hddsim_tests TEST_PREFIX "hddsim." DISCOVERY_TIMEOUT 60)
-  # The tool end to end: good and bad inputs, exit codes, nothing half-written.
+  # The tool end to end: good and bad inputs, exit codes, nothing half-written. (Its CSV reader and
+  # atomic output are hostlib's: tests/host/test_host_files.cpp.)
   add_test(NAME hddsim.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hddsim_cli_test.sh $<TARGET_FILE:hddsim>
            ${CMAKE_SOURCE_DIR}/sim/presets ${CMAKE_CURRENT_BINARY_DIR}/cli)
 endif()

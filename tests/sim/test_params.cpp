@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sim/params.hpp"
 #include "sim/plant.hpp"
@@ -23,7 +25,7 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 
 // Loads the hdd preset with one edit; returns the error message ("" if it loaded).
 std::string load_error(const std::string& name, const std::string& from, const std::string& to) {
-  const std::string text = replace_once(test::read_text(preset_directory() / "hdd.toml"), from, to);
+  const std::string text = replace_once(test::read_text(std::filesystem::path(HDDSERVO_PRESET_SOURCE_DIR) / "hdd.toml"), from, to);
   const auto path = test::write_temp(name + ".toml", text);
   try {
     load_plant_file(path);
@@ -33,6 +35,33 @@ std::string load_error(const std::string& name, const std::string& from, const s
     return message;
   }
   return "";
+}
+
+// The presets are compiled in (a copied tool finds them): the same parameters as the files.
+TEST(PlantFile, CompiledInPresetsAreTheFilesAndEveryPlantArgumentTakesThem) {
+  const std::filesystem::path dir(HDDSERVO_PRESET_SOURCE_DIR);
+  EXPECT_EQ(preset_names(), (std::vector<std::string>{"classic", "hdd"}));
+  for (const auto& name : preset_names()) {
+    const PlantParams embedded = load_preset(name);
+    const PlantParams file = load_plant_file(dir / (name + ".toml"));
+    EXPECT_EQ(embedded.name, file.name);
+    EXPECT_EQ(embedded.rigid.inverse_mass_um_per_V_s2, file.rigid.inverse_mass_um_per_V_s2);
+    EXPECT_EQ(embedded.friction.sigma0_V_per_um, file.friction.sigma0_V_per_um);
+    EXPECT_EQ(embedded.modes.modes.size(), file.modes.modes.size());
+    EXPECT_EQ(embedded.sensor.noise_seed, file.sensor.noise_seed);
+    EXPECT_EQ(load_plant(name).name, name);                                       // a preset name
+    EXPECT_EQ(load_plant((dir / (name + ".toml")).string()).source, (dir / (name + ".toml")).string());  // a file
+  }
+  EXPECT_TRUE(names_a_file("./hdd"));
+  EXPECT_TRUE(names_a_file("my.toml"));
+  EXPECT_FALSE(names_a_file("hdd"));
+  try {
+    load_plant("hd");
+    ADD_FAILURE() << "an unknown preset loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "plant 'hd' is neither a preset (classic, hdd) nor a plant file (a path with '/' or a name ending in .toml)");
+  }
+  EXPECT_THROW(load_preset("nope"), std::runtime_error);
 }
 
 TEST(PlantFile, PresetsLoadWithTheDocumentedValues) {

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 namespace hddservo::hostlib {
 namespace {
@@ -39,6 +38,14 @@ std::size_t CsvTable::column(const std::string& name) const {
   throw CsvError(fmt::format("{}:1: no column '{}' (columns: {})", source, name, present));
 }
 
+std::vector<double> CsvTable::values(const std::string& name) const {
+  const std::size_t c = column(name);
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& row : rows) out.push_back(row[c]);
+  return out;
+}
+
 bool CsvTable::has_column(const std::string& name) const {
   for (const auto& c : columns)
     if (c == name) return true;
@@ -60,6 +67,7 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
     if (!have_header) {
       for (const auto f : fields) {
         if (f.empty()) throw CsvError(fmt::format("{}:{}: empty column name in the header", source_name, line_number));
+        if (table.has_column(std::string(f))) throw CsvError(fmt::format("{}:{}: column '{}' appears twice in the header", source_name, line_number, f));
         table.columns.emplace_back(f);
       }
       have_header = true;
@@ -70,9 +78,11 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
     std::vector<double> row(fields.size());
     for (std::size_t j = 0; j < fields.size(); ++j) {
       const auto f = fields[j];
+      // from_chars takes no leading '+' (spreadsheets write one)
+      const std::string_view number = f.size() > 1 && f.front() == '+' && f[1] != '-' && f[1] != '+' ? f.substr(1) : f;
       double v = 0;
-      const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-      if (f.empty() || ec != std::errc() || end != f.data() + f.size())
+      const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
+      if (number.empty() || ec != std::errc() || end != number.data() + number.size())
         throw CsvError(fmt::format("{}:{}: column '{}': '{}' is not a number", source_name, line_number, table.columns[j], f));
       if (!std::isfinite(v))
         throw CsvError(fmt::format("{}:{}: column '{}': '{}' is not finite", source_name, line_number, table.columns[j], f));
@@ -82,6 +92,7 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
     table.line_numbers.push_back(line_number);
   }
   if (!have_header) throw CsvError(fmt::format("{}: empty file (no header row)", source_name));
+  if (table.rows.empty()) throw CsvError(fmt::format("{}: no data rows after the header (line {})", source_name, line_number));
   return table;
 }
 
@@ -91,23 +102,6 @@ CsvTable read_csv(const std::filesystem::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   return parse_csv(text.str(), path.string());
-}
-
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.parent_path() / (path.filename().string() + fmt::format(".tmp{}", ::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw CsvError(fmt::format("{}: cannot write", tmp.string()));
-    out << text;
-    out.flush();
-    if (!out) throw CsvError(fmt::format("{}: write failed", tmp.string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw CsvError(fmt::format("{}: cannot rename into place: {}", path.string(), ec.message()));
-  }
 }
 
 }  // namespace hddservo::hostlib

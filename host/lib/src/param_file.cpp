@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "app/loop_config.hpp"
+#include "params/scenarios.hpp"
 #include "hostlib/param_units.hpp"
 
 namespace hddservo::hostlib {
@@ -60,6 +62,31 @@ params::ParamSet load_param_file(const std::filesystem::path& path, const params
   std::stringstream text;
   text << in.rdbuf();
   return parse_param_text(text.str(), path.string(), base);
+}
+
+params::ParamSet apply_settings(const params::ParamSet& base, const std::vector<std::string>& name_eq_value) {
+  if (name_eq_value.empty()) return base;
+  std::string text;
+  for (const auto& s : name_eq_value) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw ParamFileError(fmt::format("--set {}: expected NAME=VALUE", s));
+    const std::string value = s.substr(eq + 1);
+    const bool numeric = !value.empty() && (std::isdigit(static_cast<unsigned char>(value[0])) || value[0] == '-' || value[0] == '+' || value[0] == '.');
+    text += fmt::format("{} = {}\n", s.substr(0, eq), numeric ? value : "\"" + value + "\"");
+  }
+  return parse_param_text(text, "command line", base);
+}
+
+params::ParamSet apply_scenario_name(const params::ParamSet& base, const std::string& scenario) {
+  const auto s = params::scenario_from_name(scenario);
+  if (!s) {
+    std::string known;
+    for (const auto& info : params::kScenarios) known += fmt::format("{}{}", known.empty() ? "" : ", ", info.name);
+    throw ParamFileError(fmt::format("--scenario: unknown '{}' ({})", scenario, known));
+  }
+  params::ParamSet set = base;
+  params::apply_scenario(set, *s);
+  return set;
 }
 
 std::string format_param_file(const params::ParamSet& set) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <algorithm>
 #include <utility>
@@ -71,6 +72,27 @@ std::string enum_name(std::size_t index, std::int32_t raw) {
   for (const auto& e : kEnumNames)
     if (e.id == info(index).id && e.value == raw) return std::string(e.name);
   return std::to_string(raw);
+}
+
+std::string enum_choices(std::size_t index) {
+  std::string out;
+  for (const auto& e : kEnumNames)
+    if (e.id == info(index).id) out += fmt::format("{}{}", out.empty() ? "" : " | ", e.name);
+  return out;
+}
+
+RawOrError parse_user_value(std::size_t index, std::string_view text) {
+  const auto& p = info(index);
+  if (p.flags & params::kFlagEnum)
+    if (const auto e = enum_value(index, text)) return {*e, {}};
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+    if (p.flags & params::kFlagEnum)
+      return {std::nullopt, fmt::format("{}: '{}' is not one of its choices ({})", p.name, text, enum_choices(index))};
+    return {std::nullopt, fmt::format("{}: '{}' is not a number", p.name, text)};
+  }
+  return from_user(index, v);
 }
 
 std::string format_value(std::size_t index, std::int32_t raw) {

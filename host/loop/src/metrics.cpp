@@ -1,7 +1,10 @@
 #include "loop/metrics.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace hddservo::loop {
 namespace {
@@ -11,7 +14,16 @@ double um(std::int32_t q24) { return std::ldexp(q24, -24); }
 Metrics compute_metrics(const std::vector<FirmwareSample>& run, const MetricOptions& o) {
   Metrics m;
   constexpr double T = 1e-4;
-  const std::size_t first = std::min(run.size(), static_cast<std::size_t>(std::ceil(o.transient_s / T)));
+  // Checked before the cast to an index: a negative transient would wrap around.
+  if (!std::isfinite(o.transient_s) || o.transient_s < 0)
+    throw std::invalid_argument(fmt::format("transient {} s: must be 0 s or more", o.transient_s));
+  if (!(o.settle_band > 0 && o.settle_band <= 1))
+    throw std::invalid_argument(fmt::format("settling band {}: must be a fraction in (0, 1]", o.settle_band));
+  const double end_s = static_cast<double>(run.size()) * T;
+  if (run.empty() || std::ceil(o.transient_s / T) >= static_cast<double>(run.size()))
+    throw std::invalid_argument(fmt::format("transient {} s: not inside the run ({} samples, {:.4f} s): no samples left for the metrics",
+                                            o.transient_s, run.size(), end_s));
+  const auto first = static_cast<std::size_t>(std::ceil(o.transient_s / T));
   double sum_e2 = 0, sum_u2 = 0;
   for (std::size_t k = first; k < run.size(); ++k) {
     const auto& s = run[k].record;

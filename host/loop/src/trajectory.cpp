@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "hostlib/csv.hpp"
@@ -29,25 +30,30 @@ FirmwareSample firmware_sample(const app::ServoLoop& loop, std::int32_t nodes) {
 }
 
 std::string plant_csv(const std::vector<PlantSample>& rows) {
-  std::string out = "k,adc_counts,dac_code,y_um,x_um,v_um_s,z_um,friction_V,applied_V\n";
+  std::string out = "k,adc_counts,dac_counts,y_um,x_um,v_um_s,z_um,friction_V,applied_V\n";
   for (const auto& r : rows)
     out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.k, r.adc_counts, r.dac_code, r.y_um, r.x_um,
                        r.v_um_s, r.z_um, r.friction_V, r.applied_V);
   return out;
 }
 
+std::string firmware_csv_header() {
+  return "k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_counts,mode,faults,generation,"
+         "sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,w_hat_norm_V,pid_integrator_V,ddx_d_um_s2";
+}
+
+std::string firmware_csv_row(const FirmwareSample& f) {
+  const auto& s = f.record;
+  return fmt::format("{},{:.4f},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+                     s.index, s.index * 1e-4, s.adc_counts, std::ldexp(s.x.raw, -24), std::ldexp(s.v.raw, -14),
+                     std::ldexp(s.ref.x_d.raw, -24), std::ldexp(s.ref.dx_d.raw, -14), std::ldexp(s.e.raw, -24), std::ldexp(s.r.raw, -14),
+                     std::ldexp(s.u.raw, -27), s.dac_counts, static_cast<int>(s.mode), s.faults, s.generation, f.sigma_hat, f.m_hat,
+                     f.phi_hat, f.w_hat_norm, f.pid_integrator_V, std::ldexp(s.ref.ddx_d.raw, -2));
+}
+
 std::string firmware_csv(const std::vector<FirmwareSample>& rows) {
-  std::string out =
-      "k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_code,mode,faults,generation,"
-      "sigma_hat,m_hat,phi_hat,w_hat_norm,pid_integrator_V\n";
-  for (const auto& f : rows) {
-    const auto& s = f.record;
-    out += fmt::format("{},{:.4f},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                       s.index, s.index * 1e-4, s.adc_counts, std::ldexp(s.x.raw, -24), std::ldexp(s.v.raw, -14),
-                       std::ldexp(s.ref.x_d.raw, -24), std::ldexp(s.ref.dx_d.raw, -14), std::ldexp(s.e.raw, -24),
-                       std::ldexp(s.r.raw, -14), std::ldexp(s.u.raw, -27), s.dac_counts, static_cast<int>(s.mode), s.faults,
-                       s.generation, f.sigma_hat, f.m_hat, f.phi_hat, f.w_hat_norm, f.pid_integrator_V);
-  }
+  std::string out = firmware_csv_header() + "\n";
+  for (const auto& f : rows) out += firmware_csv_row(f) + "\n";
   return out;
 }
 
@@ -55,9 +61,11 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
   const hostlib::CsvTable t = hostlib::read_csv(path);
   const auto col = [&](const char* name) { return t.column(name); };
   const std::size_t k = col("k"), counts = col("adc_counts"), x = col("x_um"), v = col("v_um_s"), xd = col("x_d_um"),
-                    dxd = col("dx_d_um_s"), e = col("e_um"), r = col("r_um_s"), u = col("u_V"), dac = col("dac_code"),
-                    mode = col("mode"), faults = col("faults"), gen = col("generation"), sig = col("sigma_hat"), m = col("m_hat"),
-                    phi = col("phi_hat"), w = col("w_hat_norm"), pid = col("pid_integrator_V");
+                    dxd = col("dx_d_um_s"), e = col("e_um"), r = col("r_um_s"), u = col("u_V"), dac = col("dac_counts"),
+                    mode = col("mode"), faults = col("faults"), gen = col("generation"), sig = col("sigma_hat_V_s_per_um"),
+                    m = col("m_hat_V_s2_per_um"), phi = col("phi_hat_V"), w = col("w_hat_norm_V"), pid = col("pid_integrator_V");
+  // Optional (older records lack it): the reference's acceleration.
+  const std::optional<std::size_t> ddxd = t.has_column("ddx_d_um_s2") ? std::optional<std::size_t>(col("ddx_d_um_s2")) : std::nullopt;
   std::vector<FirmwareSample> rows;
   rows.reserve(t.rows.size());
   const auto q = [](double value, int frac) { return static_cast<std::int32_t>(std::llround(std::ldexp(value, frac))); };
@@ -73,6 +81,7 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
     s.v = control::Velocity_um_s::from_raw(q(row[v], 14));
     s.ref.x_d = control::Position_um::from_raw(q(row[xd], 24));
     s.ref.dx_d = control::Velocity_um_s::from_raw(q(row[dxd], 14));
+    if (ddxd) s.ref.ddx_d = decltype(s.ref.ddx_d)::from_raw(q(row[*ddxd], 2));
     s.e = control::Position_um::from_raw(q(row[e], 24));
     s.r = control::Velocity_um_s::from_raw(q(row[r], 14));
     s.u = control::Volts::from_raw(q(row[u], 27));

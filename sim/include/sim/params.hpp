@@ -117,9 +117,14 @@ PlantParams load_plant_file(const std::filesystem::path& file);
 // Throws std::runtime_error.
 void validate(const PlantParams& params, const std::string& where = "plant parameters");
 
-// Directory holding the shipped presets (classic.toml, hdd.toml) in the source tree.
-std::filesystem::path preset_directory();
-// preset_directory() / (name + ".toml"), loaded.
+// The shipped presets (sim/presets/NAME.toml) are compiled into the library, so a tool finds them
+// wherever its binary is copied. Throws std::runtime_error for an unknown name (listing them).
 PlantParams load_preset(const std::string& name);
+std::vector<std::string> preset_names();  // classic, hdd
+
+// What every --plant takes: a preset name ("hdd"), or a plant file (a path containing '/', or a
+// name ending in .toml). Throws std::runtime_error naming what is wrong.
+PlantParams load_plant(const std::string& preset_or_file);
+bool names_a_file(const std::string& plant);
 
 }  // namespace hddservo::sim

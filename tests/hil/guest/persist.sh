@@ -46,8 +46,8 @@ fw_stop
 fw_start boot2.log
 expect "restart" out/boot2.log "booted from slot A, generation 1"
 sc get pid_kp | grep -q "pid_kp = 0.05 V/um" && ok "pid_kp came back: 0.05 V/um" || fail "pid_kp after restart: $(sc get pid_kp 2>&1)"
-sc get controller | grep -q "controller = 1" && ok "controller came back: PID" || fail "controller after restart"
-sc get ref_type | grep -q "ref_type = 2" && ok "reference came back: square wave (step5)" || fail "ref_type after restart"
+sc get controller | grep -q "controller = pid" && ok "controller came back: PID" || fail "controller after restart"
+sc get ref_type | grep -q "ref_type = square" && ok "reference came back: square wave (step5)" || fail "ref_type after restart"
 sc status > out/status2.txt 2>&1
 expect "status after restart" out/status2.txt "storage: booted from slot A, generation 1"
 # defaults and load only stage.

@@ -7,7 +7,7 @@ mkdir -p out
 # A bench drive: open for writes (servo-fw may lock them by default; the flag then exists).
 lockflag=""
 ./servo-fw --help 2>&1 | grep -q -- --no-write-lock && lockflag=--no-write-lock
-./servo-fw $lockflag --scenario step5 --controller pid --record out/fw.csv 2>out/fw.log &
+./servo-fw $lockflag --scenario step5 --controller pid --out out/fw.csv 2>out/fw.log &
 fw=$!
 ./hil-plant --plant hdd.toml --duration-s 12 2>out/plant.log &
 plant=$!

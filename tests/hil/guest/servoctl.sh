@@ -12,10 +12,10 @@ dump_bg() { candump "$@" & dump=$!; (sleep 20; kill $dump 2>/dev/null) & }
 echo "00112233445566778899aabbccddeeff" > drive.key
 echo "ffeeddccbbaa99887766554433221100" > wrong.key
 chmod 600 drive.key wrong.key
-./servo-fw --scenario step5 --controller pid --record out/fw.csv --key-file drive.key --unlock-timeout-s 15 2>out/fw.log &
+./servo-fw --scenario step5 --controller pid --out out/fw.csv --key-file drive.key --unlock-timeout-s 15 2>out/fw.log &
 fw=$!
 # A long run, stopped at the end (kill): the test's pace is the VM's, not the plant's.
-./hil-plant --plant hdd.toml --duration-s 120 2>out/plant.log &
+./hil-plant --plant hdd --duration-s 120 2>out/plant.log &  # the preset compiled in: no file needed in the VM
 plant=$!
 # Until servo-fw has said it is up (a fixed sleep is not enough on a loaded host).
 i=0
@@ -39,6 +39,11 @@ sc set pid_kp 99 > out/bad1.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "outside" out/bad1.txt && ok "out-of-range refused: $(cat out/bad1.txt)" || { fail "out of range exit $s"; cat out/bad1.txt; }
 sc set no_such 1 > out/bad2.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "unknown parameter" out/bad2.txt && ok "unknown name refused" || { fail "unknown name exit $s"; cat out/bad2.txt; }
+# A choice by its name (the number works too); a wrong name lists the choices. Discarded again.
+sc set controller nn > out/name.txt 2>&1 && grep -q "controller staged = nn" out/name.txt && ok "set by name: $(cat out/name.txt)" || { fail "set controller nn"; cat out/name.txt; }
+sc set controller fast > out/bad4.txt 2>&1; s=$?
+[ $s -eq 2 ] && grep -q "'fast' is not one of its choices (off | pid | nn" out/bad4.txt && ok "wrong choice refused: $(cat out/bad4.txt)" || { fail "wrong choice exit $s"; cat out/bad4.txt; }
+sc discard > /dev/null 2>&1 || fail "discard the named choice"
 # Each servoctl call reads the whole table first (hundreds of requests, seconds in a loaded VM;
 # reads do not extend an unlock): unlock again for the next group.
 sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock for the refusals"
@@ -62,9 +67,12 @@ sc mode stop > out/m2.txt 2>&1; s=$?
 sc discard > /dev/null 2>&1
 sc mode stop > out/m3.txt 2>&1 && grep -q "controller off, committed as generation 4" out/m3.txt && ok "$(cat out/m3.txt)" || { fail "mode stop"; cat out/m3.txt; }
 sleep 0.2
-sc get controller | grep -q "controller = 0" && ok "stopped: controller 0" || fail "controller after stop"
+sc get controller | grep -q "controller = off" && ok "stopped: controller off" || fail "controller after stop"
 sc mode start pid > out/m4.txt 2>&1 && grep -q "generation 5" out/m4.txt && ok "$(cat out/m4.txt)" || { fail "mode start"; cat out/m4.txt; }
 sc mode adaptation freeze > out/m5.txt 2>&1 && ok "$(cat out/m5.txt)" || { fail "mode adaptation"; cat out/m5.txt; }
+sc mode adaptation resume > out/m5b.txt 2>&1 && ok "$(cat out/m5b.txt)" || { fail "mode adaptation resume"; cat out/m5b.txt; }
+sc adapt run > out/m5c.txt 2>&1; s=$?
+[ $s -eq 2 ] && ok "the old 'adapt run' is gone (one verb: mode adaptation resume), exit 2" || { fail "adapt run exit $s"; cat out/m5c.txt; }
 sc lock > /dev/null 2>&1
 sc mode controller nn > out/m6.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/m6.txt && ok "mode while locked refused: $(cat out/m6.txt)" || { fail "mode while locked exit $s"; cat out/m6.txt; }
@@ -88,7 +96,7 @@ sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock again"
 sleep 15.5
 sc set pid_kp 0.07 > out/expired.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/expired.txt && ok "set after the unlock expired refused" || { fail "set after expiry exit $s"; cat out/expired.txt; }
-sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && sc get controller | grep -q "controller = 1" && ok "active set unchanged by the refused writes" || fail "active set changed"
+sc get pid_kp | grep -q "pid_kp = 0.02618 V/um" && sc get controller | grep -q "controller = pid" && ok "active set unchanged by the refused writes" || fail "active set changed"
 kill $plant
 wait $plant
 wait $fw  # exits 3 (the plant went silent) after writing its record

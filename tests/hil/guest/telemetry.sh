@@ -1,5 +1,5 @@
 # Runs in the VM: servoctl stream and capture against servo-fw over vcan0 while hil-plant drives
-# it (lockstep); the CSV values must be the firmware's own record (servo-fw --record) for the
+# it (lockstep); the CSV values must be the firmware's own record (servo-fw --out) for the
 # same sample index: e, x, x_d, u, faults, generation exactly (same 17-digit text), phi_hat to
 # the telemetry's resolution (high word of Q59: 2^-27 V).
 set -u
@@ -7,23 +7,23 @@ failures=0
 ok() { echo "ok:   $*"; }
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 mkdir -p out
-./servo-fw --scenario step5 --controller nn --record out/fw.csv 2>out/fw.log &
+./servo-fw --scenario step5 --controller nn --out out/fw.csv 2>out/fw.log &
 fw=$!
-./hil-plant --plant hdd.toml --duration-s 6 2>out/plant.log &
+./hil-plant --plant hdd --duration-s 6 2>out/plant.log &
 plant=$!
 sleep 1
 # Bad input first: refused with the reason, nothing started.
-./servoctl stream --csv out/bad.csv --signals e,bogus > out/bad1.txt 2>&1; s=$?
+./servoctl stream --out out/bad.csv --signals e,bogus > out/bad1.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "unknown signal 'bogus'" out/bad1.txt && ok "unknown signal refused: $(cat out/bad1.txt)" || { fail "unknown signal exit $s"; cat out/bad1.txt; }
-./servoctl stream --csv out/bad.csv --decimation 0 > out/bad2.txt 2>&1; s=$?
+./servoctl stream --out out/bad.csv --decimation 0 > out/bad2.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "decimation 0" out/bad2.txt && ok "decimation 0 refused: $(cat out/bad2.txt)" || { fail "decimation 0 exit $s"; cat out/bad2.txt; }
-./servoctl capture --csv out/bad.csv --signals e,x,x_d,u --samples 5000 > out/bad3.txt 2>&1; s=$?
+./servoctl capture --out out/bad.csv --signals e,x,x_d,u --samples 5000 > out/bad3.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "do not fit" out/bad3.txt && ok "capture too big refused: $(cat out/bad3.txt)" || { fail "capture too big exit $s"; cat out/bad3.txt; }
 [ ! -e out/bad.csv ] && ok "no CSV written on refusal" || fail "a CSV was written on refusal"
 
-./servoctl stream --csv out/stream.csv --signals e,x,x_d,u,phi_hat,faults,generation --decimation 10 --duration 1.5 2>out/stream.log; s=$?
+./servoctl stream --out out/stream.csv --signals e,x,x_d,u,phi_hat,faults,generation --decimation 10 --duration-s 1.5 2>out/stream.log; s=$?
 [ $s -eq 0 ] && ok "stream: $(tail -1 out/stream.log)" || { fail "stream exit $s"; cat out/stream.log; }
-./servoctl capture --csv out/capture.csv --signals e,x_d,u --samples 2000 --trigger step:1 --wait 30 2>out/capture.log; s=$?
+./servoctl capture --out out/capture.csv --signals e,x_d,u --samples 2000 --trigger step:1 --wait-s 30 2>out/capture.log; s=$?
 [ $s -eq 0 ] && ok "capture: $(tail -1 out/capture.log)" || { fail "capture exit $s"; cat out/capture.log; }
 grep -q "uploaded 2000/2000" out/capture.log && grep -q "armed: 2000 samples" out/capture.log && ok "capture progress on stderr" || fail "capture progress"
 wait $plant

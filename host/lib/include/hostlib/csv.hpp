@@ -1,6 +1,8 @@
-// Strict numeric CSV: a header row naming the columns, then one row per sample. Every error
-// names the file and the line: a missing column, a short row, a field that is not a finite
-// number. Blank lines and lines starting with '#' are skipped (comments in recorded data).
+// Strict numeric CSV, the one reader of every host tool: a header row naming the columns (each
+// once), then at least one row per sample with as many fields as the header, each a finite number
+// (a leading '+' is allowed). Blank lines and lines starting with '#' are skipped anywhere
+// (comments in recorded data). Every error names the file and the line: a missing column, a short
+// row, a field that is not a finite number, a file without data rows. Column names: docs/csv.md.
 #pragma once
 
 #include <filesystem>
@@ -22,14 +24,12 @@ struct CsvTable {
   // Index of a column; throws CsvError naming the file and the columns present.
   std::size_t column(const std::string& name) const;
   bool has_column(const std::string& name) const;
+  // Every row's value in one column (throws like column()).
+  std::vector<double> values(const std::string& name) const;
   std::string source;
 };
 
 CsvTable read_csv(const std::filesystem::path& path);
 CsvTable parse_csv(const std::string& text, const std::string& source_name);
-
-// Writes `text` to `path` atomically (temporary file in the same folder, then rename), so a
-// failed run never leaves half a file behind.
-void write_file_atomically(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace hddservo::hostlib

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "params/param_table.hpp"
 
@@ -26,6 +27,13 @@ struct ParamFileError : std::runtime_error {
 params::ParamSet load_param_file(const std::filesystem::path& path, const params::ParamSet& base);
 // The same from text (the name is used in messages).
 params::ParamSet parse_param_text(std::string_view text, const std::string& source_name, const params::ParamSet& base);
+
+// The command line's way in, shared by hddsim closed-loop, servo-fw and servo-replay: NAME=VALUE
+// settings in user units (names accepted for the enumerated ones: controller=pid), checked like a
+// file; throws ParamFileError naming the setting.
+params::ParamSet apply_settings(const params::ParamSet& base, const std::vector<std::string>& name_eq_value);
+// --scenario NAME on top of a set; throws ParamFileError listing the scenarios for an unknown one.
+params::ParamSet apply_scenario_name(const params::ParamSet& base, const std::string& scenario);
 
 // Writes a complete set, every parameter with its unit, limits and help as comments.
 std::string format_param_file(const params::ParamSet& set);

@@ -27,6 +27,11 @@ RawOrError from_user(std::size_t index, double value);
 // ref_type constant|sine|square.
 std::optional<std::int32_t> enum_value(std::size_t index, std::string_view name);
 std::string enum_name(std::size_t index, std::int32_t raw);
+// "off | pid | nn"
+std::string enum_choices(std::size_t index);
+// A value typed by a user: a number, or for an enumerated parameter one of its names. The raw
+// value, or an error naming the parameter and its choices / limits.
+RawOrError parse_user_value(std::size_t index, std::string_view text);
 
 // "4.4e-05 V*s/um", "pid", ...
 std::string format_value(std::size_t index, std::int32_t raw);

@@ -28,6 +28,8 @@ struct Metrics {
   double max_abs_m_hat = 0, max_abs_sigma_hat = 0, max_abs_phi_hat = 0, max_w_hat_norm = 0;
 };
 
+// Throws std::invalid_argument for a transient that is negative or not inside the run (no sample
+// would be left), or a settling band outside (0, 1].
 Metrics compute_metrics(const std::vector<FirmwareSample>& run, const MetricOptions& options = {});
 
 }  // namespace hddservo::loop

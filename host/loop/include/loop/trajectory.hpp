@@ -33,9 +33,13 @@ struct FirmwareSample {
 
 FirmwareSample firmware_sample(const app::ServoLoop& loop, std::int32_t nodes);
 
+// Column names: docs/csv.md (one vocabulary for every tool's CSV).
 std::string plant_csv(const std::vector<PlantSample>& rows);
 std::string firmware_csv(const std::vector<FirmwareSample>& rows);
-// Reads firmware_csv() output back (servo-fw --record, hddsim closed-loop); throws hostlib::CsvError
+// The firmware record's header and one row without the newline (servo-replay adds columns).
+std::string firmware_csv_header();
+std::string firmware_csv_row(const FirmwareSample& f);
+// Reads firmware_csv() output back (servo-fw --out, hddsim closed-loop); throws hostlib::CsvError
 // naming the file and line.
 std::vector<FirmwareSample> read_firmware_csv(const std::string& path);
 
