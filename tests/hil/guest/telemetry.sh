@@ -31,7 +31,7 @@ wait $fw
 
 head -1 out/stream.csv | grep -q "^k,t_s,e_um,x_um,x_d_um,u_V,phi_hat_V,faults,generation$" && ok "stream header in user units" || { fail "stream header"; head -1 out/stream.csv; }
 head -1 out/capture.csv | grep -q "^k,t_s,e_um,x_d_um,u_V$" && ok "capture header in user units" || { fail "capture header"; head -1 out/capture.csv; }
-# fw.csv: k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_code,mode,faults,generation,sigma_hat,m_hat,phi_hat,...
+# fw.csv (docs/csv.md): k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_counts,mode,faults,generation,sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,...
 awk -F, 'NR == FNR { if (FNR > 1) { e[$1] = $8; x[$1] = $4; xd[$1] = $6; u[$1] = $10; f[$1] = $13; g[$1] = $14; p[$1] = $17 } next }
   FNR > 1 { n++; k = $1
     if (!(k in e)) { bad++; if (bad < 4) print "no firmware row for k " k; next }
