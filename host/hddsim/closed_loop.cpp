@@ -4,6 +4,7 @@
 //   hddsim closed-loop --plant hdd --controller nn --scenario sine200 [--duration-s 1.5]
 //                      [--params gains.toml] [--set nn_k=5e-5] [--out fw.csv] [--plant-out plant.csv]
 // Columns of both CSVs: docs/csv.md.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -29,10 +30,13 @@ struct ClosedLoopOptions {
   std::vector<std::string> overrides;
   double duration_s = 1.5, transient_s = 0.5, settle_band = 0.05;
   bool no_delay = false;
+  bool transient_given = false;
 };
 
-int run_closed_loop(const ClosedLoopOptions& o) {
+int run_closed_loop(ClosedLoopOptions o) {
   using namespace hddservo;
+  // The default transient shrinks with a short run (a third of it); one given must lie inside.
+  if (!o.transient_given) o.transient_s = std::min(o.transient_s, o.duration_s / 3);
   if (o.transient_s >= o.duration_s)
     throw std::invalid_argument(fmt::format("--transient-s {} is not inside the run (--duration-s {}): the metrics would have no samples",
                                             o.transient_s, o.duration_s));
@@ -86,7 +90,9 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
   sub->add_option("--scenario", options->scenario, "sine100 | sine200 | step0.5 | step5")
       ->check(CLI::IsMember({"sine100", "sine200", "step0.5", "step5"}));
   sub->add_option("--duration-s", options->duration_s, "simulated time")->check(in_range(1e-4, 3600, "s"));
-  sub->add_option("--transient-s", options->transient_s, "metrics use t >= this (inside the run)")->check(in_range(0, 3600, "s"));
+  sub->add_option("--transient-s", options->transient_s, "metrics use t >= this (inside the run; default: 0.5 s, or a third of a shorter run)")
+      ->check(in_range(0, 3600, "s"))
+      ->each([options](const std::string&) { options->transient_given = true; });
   sub->add_option("--settle-band", options->settle_band, "settling band as a fraction of the step")->check(in_range(1e-6, 1.0));
   sub->add_option("--params", options->params_file, "parameter file (TOML, user units)")->check(CLI::ExistingFile);
   sub->add_option("--set", options->overrides, "NAME=VALUE in user units (repeatable)");

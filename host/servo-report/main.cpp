@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -83,7 +84,9 @@ int main(int argc, char** argv) {
   app.add_option("--run", run_args, "LABEL=FILE.csv (firmware record), repeatable")->required();
   app.add_option("--out-dir", out_dir, "where metrics.md and the PNGs go (created if missing)");
   app.add_option("--title", title, "plot title");
-  app.add_option("--transient-s", options.transient_s, "metrics use t >= this (inside every run)")->check(hostlib::in_range(0, 3600, "s"));
+  auto* transient = app.add_option("--transient-s", options.transient_s,
+                                   "metrics use t >= this (inside every run; default: 0.5 s, or a third of the shortest run)")
+                        ->check(hostlib::in_range(0, 3600, "s"));
   app.add_option("--settle-band", options.settle_band, "settling band as a fraction of the step")->check(hostlib::in_range(1e-6, 1.0));
   app.add_flag("--no-plots", no_plots, "metrics only");
   if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
@@ -95,12 +98,16 @@ int main(int argc, char** argv) {
       if (eq == std::string::npos || eq == 0) throw std::invalid_argument(fmt::format("--run {}: expected LABEL=FILE", a));
       Run r{a.substr(0, eq), a.substr(eq + 1), {}, {}};
       r.samples = loop::read_firmware_csv(r.path);
+      // The default transient shrinks with a short run; one given must lie inside every run.
+      if (transient->count() == 0) options.transient_s = std::min(options.transient_s, static_cast<double>(r.samples.size()) * 1e-4 / 3);
+      runs.push_back(std::move(r));
+    }
+    for (auto& r : runs) {
       try {
         r.metrics = loop::compute_metrics(r.samples, options);
       } catch (const std::invalid_argument& e) {
         throw std::invalid_argument(fmt::format("{}: --transient-s: {}", r.path, e.what()));
       }
-      runs.push_back(std::move(r));
     }
     std::filesystem::create_directories(out_dir);
     const std::string table = metrics_table(runs, options);

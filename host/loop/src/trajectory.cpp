@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 
 #include "hostlib/csv.hpp"
@@ -64,8 +63,10 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
                     dxd = col("dx_d_um_s"), e = col("e_um"), r = col("r_um_s"), u = col("u_V"), dac = col("dac_counts"),
                     mode = col("mode"), faults = col("faults"), gen = col("generation"), sig = col("sigma_hat_V_s_per_um"),
                     m = col("m_hat_V_s2_per_um"), phi = col("phi_hat_V"), w = col("w_hat_norm_V"), pid = col("pid_integrator_V");
-  // Optional (older records lack it): the reference's acceleration.
-  const std::optional<std::size_t> ddxd = t.has_column("ddx_d_um_s2") ? std::optional<std::size_t>(col("ddx_d_um_s2")) : std::nullopt;
+  // Optional (older records lack it): the reference's acceleration. (An index, not std::optional:
+  // GCC 12 -O3 warns falsely about the latter.)
+  const std::size_t none = t.columns.size();
+  const std::size_t ddxd = t.has_column("ddx_d_um_s2") ? col("ddx_d_um_s2") : none;
   std::vector<FirmwareSample> rows;
   rows.reserve(t.rows.size());
   const auto q = [](double value, int frac) { return static_cast<std::int32_t>(std::llround(std::ldexp(value, frac))); };
@@ -81,7 +82,7 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
     s.v = control::Velocity_um_s::from_raw(q(row[v], 14));
     s.ref.x_d = control::Position_um::from_raw(q(row[xd], 24));
     s.ref.dx_d = control::Velocity_um_s::from_raw(q(row[dxd], 14));
-    if (ddxd) s.ref.ddx_d = decltype(s.ref.ddx_d)::from_raw(q(row[*ddxd], 2));
+    if (ddxd != none) s.ref.ddx_d = decltype(s.ref.ddx_d)::from_raw(q(row[ddxd], 2));
     s.e = control::Position_um::from_raw(q(row[e], 24));
     s.r = control::Velocity_um_s::from_raw(q(row[r], 14));
     s.u = control::Volts::from_raw(q(row[u], 27));
