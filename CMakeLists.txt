@@ -16,13 +16,15 @@ if(HDDSERVO_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The target-independent servo core: builds for the host and for every MCU.
+# The target-independent firmware (one library per module, layers.txt) and the HAL concepts it
+# builds on, with the backends: for the host and for every MCU.
 add_subdirectory(firmware)
+add_subdirectory(hal)
 
-# Each folder below is optional so that pieces can land one at a time. HDDSERVO_SKIP lists
-# folders (top-level ones, or test areas such as "sim") to leave out of a developer build.
+# Each folder below is optional. HDDSERVO_SKIP lists folders (top-level ones, or test areas such
+# as "sim") to leave out of a developer build.
 set(HDDSERVO_SKIP "" CACHE STRING "Folders to leave out of the build, e.g. \"sim;host\"")
-foreach(dir hal sim host tests)
+foreach(dir sim host tests)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST HDDSERVO_SKIP)
     add_subdirectory(${dir})
   endif()

@@ -1,7 +1,9 @@
-# hal/include/hal: interfaces and value types. Backends: linux/ on the host, MCU ones when cross-compiling.
+# hddservo_hal (hal/include/hal): the HAL concepts and value types only (drivers, board, flash, CAN
+# frames); it depends on nothing (layers.txt). The firmware's persist and drive modules build on it,
+# and so do the backends: socketcan/ and file_flash/ on the host, the MCU ones when cross-compiling.
 add_library(hddservo_hal INTERFACE)
 target_include_directories(hddservo_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hddservo_hal INTERFACE hddservo_core)
+target_compile_features(hddservo_hal INTERFACE cxx_std_20)
 
 if(CMAKE_CROSSCOMPILING)
   # Chip- and board-independent Cortex-M support (startup, linker scripts, semihosting); the chip

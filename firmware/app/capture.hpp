@@ -4,7 +4,7 @@
 // The buffer is a size parameter (BasicCapture<Words>): servo-fw's (Capture) is kCaptureWords 32-bit
 // words (64 KiB): samples x signals <= 16384, e.g. 4096 samples of 4 signals (0.41 s), 8192 of 2,
 // 16384 of 1. It is the largest single object of a drive; the Cortex-M images, held to a 16 KiB RAM
-// budget, instantiate it smaller (the board's kCaptureWords, hal/servo_app.hpp, docs/telemetry.md).
+// budget, instantiate it smaller (the board's kCaptureWords, drive/servo_app.hpp, docs/telemetry.md).
 // CaptureCore is the logic over any buffer; the capacity answered to CAPTURE_ARM follows the size.
 //
 // Contexts as in telemetry.hpp: the sample interrupt calls on_sample() with the sample's words (a

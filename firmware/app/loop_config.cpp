@@ -285,8 +285,8 @@ HDDSERVO_PART void derive_pid(const ParamSet& set, control::PidConfig& pid, Chec
 
 }  // namespace
 
-params::ParamStatus derive_loop_config(const params::ParamSet& set, LoopConfig& out, std::size_t& bad_index) {
-  if (params::check_ranges(set, bad_index) != ParamStatus::ok) return ParamStatus::out_of_range;
+params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out) {
+  if (const params::SetCheck ranges = params::check_ranges(set); !ranges.ok()) return ranges;
 
   // Derived in place (stage() passes the inactive buffer: no LoopConfig on the stack). Every field
   // is written, whatever the buffer held before.
@@ -301,11 +301,8 @@ params::ParamStatus derive_loop_config(const params::ParamSet& set, LoopConfig& 
   derive_pid(set, out.pid, check);
   out.pid.u_max = u_max;
 
-  if (!check.ok) {
-    bad_index = check.bad_index;
-    return ParamStatus::inconsistent;
-  }
-  return ParamStatus::ok;
+  if (!check.ok) return params::SetCheck{ParamStatus::inconsistent, check.bad_index};
+  return params::SetCheck{};
 }
 
 }  // namespace hddservo::app

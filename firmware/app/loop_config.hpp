@@ -33,7 +33,7 @@ struct LoopConfig {
 // Validates the whole set (every value in range, then the cross-parameter conditions) and
 // fills out, in place (no copy of the ~1 KiB config on the stack). On out_of_range out is
 // untouched; on inconsistent its content is unspecified (ServoLoop::stage() derives into the
-// inactive buffer, which is not published on failure). bad_index names the offending parameter.
-params::ParamStatus derive_loop_config(const params::ParamSet& set, LoopConfig& out, std::size_t& bad_index);
+// inactive buffer, which is not published on failure). The verdict names the offending parameter.
+params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out);
 
 }  // namespace hddservo::app

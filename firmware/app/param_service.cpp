@@ -16,15 +16,14 @@ std::uint32_t chunk(std::string_view text, std::uint8_t k) {
 }
 }  // namespace
 
-bool ParamService::rescales_running_loop(const params::ParamSet& active, const params::ParamSet& set, std::size_t& bad) {
-  if (active.get<params::ParamId::controller>() == 0) return false;
+params::SetCheck ParamService::check_not_rescaling(const params::ParamSet& active, const params::ParamSet& set) {
+  if (active.get<params::ParamId::controller>() == 0) return params::SetCheck{};
   for (std::size_t i = 0; i < params::kParamCount; ++i) {
     if ((params::kParamTable[i].flags & params::kFlagStopToChange) && set.raw[i] != active.raw[i]) {
-      bad = i;
-      return true;
+      return params::SetCheck{ParamStatus::wrong_state, i};
     }
   }
-  return false;
+  return params::SetCheck{};
 }
 
 protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, std::uint64_t now_ms) {
@@ -93,22 +92,23 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
     case ParamCommand::commit: {
       if ((r.status = authorize(now_ms)) != ParamStatus::ok) break;
       const params::ParamSet before = loop_.params();
-      std::size_t bad = 0;
       if (loop_.commit_pending()) {  // the last commit has not reached a sample boundary yet (no samples?)
         r.status = ParamStatus::wrong_state;
         r.arg = 0;
         r.data = loop_.generation();
         break;
       }
-      r.status = rescales_running_loop(before, staged(), bad) ? ParamStatus::wrong_state : loop_.stage(staged(), bad);
-      if (r.status == ParamStatus::ok) {
+      params::SetCheck check = check_not_rescaling(before, staged());
+      if (check.ok()) check = loop_.stage(staged());
+      r.status = check.status;
+      if (check.ok()) {
         previous_ = before;
         have_previous_ = true;
         dirty_ = false;
         r.data = loop_.generation() + 1;  // the generation the next sample runs with
         r.arg = 0;
       } else {
-        r.arg = static_cast<std::uint8_t>(params::kParamTable[bad < params::kParamCount ? bad : 0].id);
+        r.arg = static_cast<std::uint8_t>(params::kParamTable[check.bad_index < params::kParamCount ? check.bad_index : 0].id);
         r.data = loop_.generation();
       }
       break;
@@ -121,8 +121,7 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
         break;
       }
       const params::ParamSet before = loop_.params();
-      std::size_t bad = 0;
-      r.status = loop_.stage(previous_, bad);
+      r.status = loop_.stage(previous_).status;
       if (r.status == ParamStatus::ok) {
         dirty_ = false;
         previous_ = before;

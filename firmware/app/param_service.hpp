@@ -19,6 +19,7 @@
 
 #include "app/servo_loop.hpp"
 #include "params/param_table.hpp"
+#include "persist/store_status.hpp"
 #include "protocol/param_frames.hpp"
 #include "security/unlock.hpp"
 
@@ -37,8 +38,8 @@ class ParamService {
   // lock check); a board with storage routes them to app::serve_storage instead and says so here
   // (STATE). The boot code reports what it loaded at start-up (STATE which = 1).
   void set_storage_fitted(bool fitted) { storage_fitted_ = fitted; }
-  void set_boot_info(std::uint8_t load_status, std::uint32_t generation) {
-    boot_status_ = load_status;
+  void set_boot_info(persist::LoadStatus load_status, std::uint32_t generation) {
+    boot_status_ = static_cast<std::uint8_t>(load_status);
     boot_generation_ = generation;
   }
   bool staged_changes() const { return dirty_; }
@@ -57,12 +58,13 @@ class ParamService {
 
  private:
 
-  // A stop-to-change parameter that `set` would change while the controller runs, or none.
-  static bool rescales_running_loop(const params::ParamSet& active, const params::ParamSet& set, std::size_t& bad);
+  // wrong_state and the first stop-to-change parameter that `set` would change while the
+  // controller runs; ok if none.
+  static params::SetCheck check_not_rescaling(const params::ParamSet& active, const params::ParamSet& set);
   ServoLoop& loop_;
   security::UnlockSession* lock_;
   bool storage_fitted_ = false;
-  std::uint8_t boot_status_ = protocol::kNoStorage;
+  std::uint8_t boot_status_ = protocol::kNoStorage;  // a persist::LoadStatus once set
   std::uint32_t boot_generation_ = 0;
   params::ParamSet staged_;
   params::ParamSet previous_{};

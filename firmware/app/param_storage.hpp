@@ -1,34 +1,38 @@
 // The parameter service's non-volatile storage: SAVE and LOAD served by app::serve_storage over a
-// store type S (app does not depend on persist, which depends on app for the validation; the board
-// passes a persist::StoreAdapter<Flash>, persist/store_adapter.hpp). A template over the concrete
-// type, so an MCU image has direct calls only (its stack depth stays provable); host code that
-// wants to choose at run time uses the ParamStorage interface below as S. Background context
-// only: a save erases and programs flash (tens of ms on the MCU, docs/persistence.md).
+// store type S (the board passes an app::StoreAdapter<Flash>, app/store_adapter.hpp: the
+// persist::ParamStore behind this interface). A template over the concrete type, so an MCU image
+// has direct calls only (its stack depth stays provable); host code that wants to choose at run
+// time uses the ParamStorage interface below as S. Background context only: a save erases and
+// programs flash (tens of ms on the MCU, docs/persistence.md).
 //
-// Codes are the persist module's, carried as bytes so that they travel in the CAN responses
-// unchanged: persist::LoadStatus, persist::SaveStatus, persist::FlashStatus, persist::Slot.
+// The verdicts are the persist module's (persist/store_status.hpp, hal/flash.hpp); they travel in
+// the CAN responses as their byte values (protocol/param_frames.hpp).
 #pragma once
 
 #include <cstdint>
 
 #include "app/param_service.hpp"
+#include "hal/flash.hpp"
 #include "params/param_table.hpp"
+#include "persist/store_status.hpp"
 #include "protocol/param_frames.hpp"
 
 namespace hddservo::app {
 
-struct StorageSaveReply {
-  bool ok = false;
-  std::uint8_t save_status = 0;   // persist::SaveStatus (0 ok)
-  std::uint8_t flash_status = 0;  // persist::FlashStatus when save_status is flash_error
-  std::uint8_t slot = 0;          // persist::Slot written (or attempted)
-  std::uint32_t generation = 0;   // written (or attempted)
+struct [[nodiscard]] StorageSaveReply {
+  persist::SaveStatus status = persist::SaveStatus::ok;
+  hal::FlashStatus flash = hal::FlashStatus::ok;  // when status is flash_error
+  persist::Slot slot = persist::Slot::none;       // written (or attempted)
+  std::uint32_t generation = 0;                   // written (or attempted)
+  constexpr bool ok() const { return status == persist::SaveStatus::ok; }
 };
 
-struct StorageLoadReply {
-  std::uint8_t load_status = 0;  // persist::LoadStatus: 0 / 1 loaded slot A / B, 2.. defaults and why
+struct [[nodiscard]] StorageLoadReply {
+  persist::LoadStatus status = persist::LoadStatus::defaults_no_valid_slot;
   std::uint32_t generation = 0;  // of the loaded slot
-  bool loaded() const { return load_status <= 1; }
+  constexpr bool loaded() const {
+    return status == persist::LoadStatus::loaded_slot_a || status == persist::LoadStatus::loaded_slot_b;
+  }
 };
 
 class ParamStorage {
@@ -50,19 +54,19 @@ protocol::ParamResponse serve_storage(ParamService& service, S& storage, const p
   if ((r.status = service.authorize(now_ms)) != params::ParamStatus::ok) return r;
   if (q.command == protocol::ParamCommand::save) {
     const StorageSaveReply s = storage.save(service.active());
-    if (s.ok) {
-      r.arg = s.slot;
+    if (s.ok()) {
+      r.arg = static_cast<std::uint8_t>(s.slot);
       r.data = s.generation;
     } else {
       r.status = params::ParamStatus::wrong_state;
-      r.arg = s.save_status;
-      r.data = s.flash_status;
+      r.arg = static_cast<std::uint8_t>(s.status);
+      r.data = static_cast<std::uint8_t>(s.flash);
     }
     return r;
   }
   params::ParamSet stored = service.active();
   const StorageLoadReply l = storage.load(stored);
-  r.arg = l.load_status;
+  r.arg = static_cast<std::uint8_t>(l.status);
   if (!l.loaded()) {
     r.status = params::ParamStatus::wrong_state;
     return r;

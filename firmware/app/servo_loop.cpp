@@ -7,25 +7,24 @@ namespace hddservo::app {
 ServoLoop::ServoLoop() {
   // The defaults are checked by the tests to derive cleanly; should they not, the loop stays
   // off with a zero command (configs_ are zero-initialised: mode off, u_max 0).
-  std::size_t bad_index = 0;
   params_[0] = params::default_params();
-  (void)derive_loop_config(params_[0], configs_[0], bad_index);
+  (void)derive_loop_config(params_[0], configs_[0]);
 }
 
 const params::ParamSet& ServoLoop::params() const {
   return params_[commit_pending() ? 1 - active_ : active_];
 }
 
-params::ParamStatus ServoLoop::stage(const params::ParamSet& set, std::size_t& bad_index) {
-  if (pending_.load(std::memory_order_acquire)) return params::ParamStatus::wrong_state;
+params::SetCheck ServoLoop::stage(const params::ParamSet& set) {
+  if (pending_.load(std::memory_order_acquire)) return params::SetCheck{params::ParamStatus::wrong_state, 0};
   const std::uint8_t inactive = static_cast<std::uint8_t>(1 - active_);
   // In place: the inactive buffer is neither read by step() nor published until pending_ is set,
   // so a refused set may leave it half-written (the active and published sets are untouched).
-  const params::ParamStatus status = derive_loop_config(set, configs_[inactive], bad_index);
-  if (status != params::ParamStatus::ok) return status;
+  const params::SetCheck check = derive_loop_config(set, configs_[inactive]);
+  if (!check.ok()) return check;
   params_[inactive] = set;
   pending_.store(true, std::memory_order_release);  // step() may swap from here on
-  return params::ParamStatus::ok;
+  return check;
 }
 
 void ServoLoop::take_pending_commit() {

@@ -52,8 +52,8 @@ class ServoLoop {
   // --- background context ------------------------------------------------------------------
   // Validates and publishes a parameter set for the next sample boundary. Refused with
   // wrong_state while a previous set has not been taken by step() yet; on any refusal the
-  // active and the published sets are unchanged and bad_index names the parameter.
-  params::ParamStatus stage(const params::ParamSet& set, std::size_t& bad_index);
+  // active and the published sets are unchanged and the verdict names the parameter.
+  [[nodiscard]] params::SetCheck stage(const params::ParamSet& set);
   bool commit_pending() const { return pending_.load(std::memory_order_acquire); }
   // The set the next step() runs with (the published one if a commit is pending).
   const params::ParamSet& params() const;

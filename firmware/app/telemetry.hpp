@@ -1,7 +1,7 @@
 // Cyclic telemetry (docs/telemetry.md): every Nth sample's signals, as TELEMETRY frames
 // (protocol/telemetry_frames.hpp) with a frame sequence counter.
 //
-// Split between the two contexts of a drive (hal/servo_app.hpp):
+// Split between the two contexts of a drive (drive/servo_app.hpp):
 //  - sample interrupt, right after ServoLoop::step: telemetry_sample() forms the sample's words
 //    (ten loads and shifts), Telemetry::on_sample() appends every Nth one to a small ring. Fixed
 //    cost, no packing, no CAN.

@@ -237,15 +237,19 @@ constexpr ParamStatus check_range(std::size_t index, std::int32_t raw) {
   return (raw < info.min_raw || raw > info.max_raw) ? ParamStatus::out_of_range : ParamStatus::ok;
 }
 
-// Every value in range; the first offending index is reported through bad_index.
-constexpr ParamStatus check_ranges(const ParamSet& set, std::size_t& bad_index) {
+// The verdict on a whole parameter set: ok, or why not and the first parameter at fault.
+struct [[nodiscard]] SetCheck {
+  ParamStatus status = ParamStatus::ok;
+  std::size_t bad_index = 0;  // table index; meaningful when status is not ok
+  constexpr bool ok() const { return status == ParamStatus::ok; }
+};
+
+// Every value in range (out_of_range and the first offending index otherwise).
+constexpr SetCheck check_ranges(const ParamSet& set) {
   for (std::size_t i = 0; i < kParamCount; ++i) {
-    if (check_range(i, set.raw[i]) != ParamStatus::ok) {
-      bad_index = i;
-      return ParamStatus::out_of_range;
-    }
+    if (check_range(i, set.raw[i]) != ParamStatus::ok) return SetCheck{ParamStatus::out_of_range, i};
   }
-  return ParamStatus::ok;
+  return SetCheck{};
 }
 
 }  // namespace hddservo::params

@@ -2,8 +2,9 @@
 //
 // Two slots (A and B, each one or more whole pages) hold a parameter set each, with a generation
 // number. load() takes the newest slot that is complete, CRC-valid, written by a firmware with
-// this parameter table, and whose set passes the same validation as ServoLoop::stage()
-// (params::check_ranges, then app::derive_loop_config). save() never touches that slot: it
+// this parameter table, and whose set passes validation: params::check_ranges, then the store
+// owner's validator V (the drive's is app::StageCheck, the validation of ServoLoop::stage(): see
+// app/store_adapter.hpp). save() never touches that slot: it
 // erases the other one, programs the payload, then the header, and the commit word last, so at
 // every instant of a save (power may fail at any erase or program step) the flash holds either
 // the old set as the newest valid slot or, once the commit word is complete, the new one.
@@ -11,88 +12,30 @@
 //
 // Background context only: a save is one page erase per slot page (~22 ms each on the G4/G0)
 // plus kSlotWords double-word programs (~85 us each); a load reads 2 * kSlotWords double words
-// and runs derive_loop_config at most twice. Never call either from the 10 kHz interrupt.
+// and runs the validator at most twice. Never call either from the 10 kHz interrupt.
 // Not reentrant: one caller (the CAN service / boot code) owns the store.
 #pragma once
 
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
-#include <string_view>
 
-#include "app/loop_config.hpp"
+#include "hal/flash.hpp"
 #include "params/param_table.hpp"
 #include "persist/crc32.hpp"
-#include "persist/flash.hpp"
 #include "persist/slot_format.hpp"
+#include "persist/store_status.hpp"
 
 namespace hddservo::persist {
 
-enum class Slot : std::uint8_t { a = 0, b = 1, none = 2 };
-
-constexpr std::string_view to_string(Slot s) {
-  switch (s) {
-    case Slot::a: return "A";
-    case Slot::b: return "B";
-    case Slot::none: return "none";
-  }
-  return "?";
-}
-
-// What one slot holds, as found by a scan.
-enum class SlotState : std::uint8_t {
-  empty = 0,         // every double word of the slot erased
-  corrupt = 1,       // not erased, but no complete commit word or a CRC mismatch (an interrupted
-                     // save, an interrupted erase, bit rot)
-  foreign = 2,       // complete and CRC-valid, but another format version or parameter table
-  inconsistent = 3,  // complete, CRC-valid, this table, but the set is refused by validation
-  valid = 4,         // loadable
-  read_error = 5,    // the flash driver failed to read it
-};
-
-constexpr std::string_view to_string(SlotState s) {
-  switch (s) {
-    case SlotState::empty: return "empty";
-    case SlotState::corrupt: return "corrupt";
-    case SlotState::foreign: return "other parameter table or format";
-    case SlotState::inconsistent: return "set refused by validation";
-    case SlotState::valid: return "valid";
-    case SlotState::read_error: return "read error";
-  }
-  return "?";
-}
-
 struct SlotInfo {
   SlotState state = SlotState::empty;
-  std::uint32_t generation = 0;                         // meaningful when CRC-valid
-  params::ParamStatus check = params::ParamStatus::ok;  // inconsistent: why
-  std::size_t bad_index = 0;                            // inconsistent: which parameter
+  std::uint32_t generation = 0;  // meaningful when CRC-valid
+  params::SetCheck check{};      // inconsistent: why, which parameter
   constexpr bool crc_valid() const {
     return state == SlotState::foreign || state == SlotState::inconsistent || state == SlotState::valid;
   }
 };
-
-enum class LoadStatus : std::uint8_t {
-  loaded_slot_a = 0,
-  loaded_slot_b = 1,
-  defaults_no_valid_slot = 2,  // both slots empty or corrupt: first boot, or flash damaged
-  defaults_table_changed = 3,  // the newest complete slot was written by a firmware with another
-                               // parameter table (or slot format): its set cannot be mapped
-  defaults_inconsistent = 4,   // the newest complete slot of this table is refused by validation
-                               // and no other slot is loadable (slot[].check/bad_index say why)
-  defaults_flash_error = 5,    // the layout does not fit the flash, or neither slot could be read
-};
-
-constexpr std::string_view to_string(LoadStatus s) {
-  switch (s) {
-    case LoadStatus::loaded_slot_a: return "loaded slot A";
-    case LoadStatus::loaded_slot_b: return "loaded slot B";
-    case LoadStatus::defaults_no_valid_slot: return "defaults: no valid slot";
-    case LoadStatus::defaults_table_changed: return "defaults: parameter table changed";
-    case LoadStatus::defaults_inconsistent: return "defaults: stored set inconsistent";
-    case LoadStatus::defaults_flash_error: return "defaults: flash error";
-  }
-  return "?";
-}
 
 struct LoadResult {
   LoadStatus status = LoadStatus::defaults_no_valid_slot;
@@ -109,35 +52,23 @@ struct LoadResult {
   }
 };
 
-enum class SaveStatus : std::uint8_t {
-  ok = 0,
-  refused = 1,        // the set fails validation (check, bad_index); flash untouched
-  bad_layout = 2,     // the slots do not fit the flash or overlap; flash untouched
-  flash_error = 3,    // an erase or program failed (flash says how); the previous set is intact
-  verify_failed = 4,  // all operations reported ok but the slot does not read back valid
-};
-
-constexpr std::string_view to_string(SaveStatus s) {
-  switch (s) {
-    case SaveStatus::ok: return "ok";
-    case SaveStatus::refused: return "refused: set fails validation";
-    case SaveStatus::bad_layout: return "slot layout does not fit the flash";
-    case SaveStatus::flash_error: return "flash erase/program failed";
-    case SaveStatus::verify_failed: return "read-back verification failed";
-  }
-  return "?";
-}
-
 struct SaveResult {
   SaveStatus status = SaveStatus::ok;
-  FlashStatus flash = FlashStatus::ok;
-  params::ParamStatus check = params::ParamStatus::ok;
-  std::size_t bad_index = 0;
+  hal::FlashStatus flash = hal::FlashStatus::ok;
+  params::SetCheck check{};      // refused: why, which parameter
   std::uint32_t generation = 0;  // the generation written (or attempted)
   Slot slot = Slot::none;        // the slot written (or attempted)
 };
 
-template <Flash F>
+// The check a set passes, after the ranges, before it is saved or offered as loaded. Supplied by
+// the store's owner, who knows what the loop accepts; it may keep scratch state (called from the
+// store's one background caller only).
+template <class V>
+concept SetValidator = requires(V& validate, const params::ParamSet& set) {
+  { validate(set) } -> std::same_as<params::SetCheck>;
+};
+
+template <hal::Flash F, SetValidator V>
 class ParamStore {
  public:
   // Pages one slot occupies on a flash with this page size.
@@ -146,17 +77,20 @@ class ParamStore {
   }
 
   // Slot A from page 0, slot B right after it.
-  explicit ParamStore(F& flash)
-      : ParamStore(flash, 0, pages_per_slot(flash.page_size())) {}
+  explicit ParamStore(F& flash, V validator = V{})
+      : ParamStore(flash, 0, pages_per_slot(flash.page_size()), static_cast<V&&>(validator)) {}
   // Slots at explicit first pages (e.g. the last pages of the MCU's flash, reserved in the
   // linker script). layout_ok() says whether they fit; load/save refuse a bad layout.
-  ParamStore(F& flash, std::uint32_t first_page_a, std::uint32_t first_page_b)
-      : flash_(flash), first_page_{first_page_a, first_page_b}, pages_(pages_per_slot(flash.page_size())) {}
+  ParamStore(F& flash, std::uint32_t first_page_a, std::uint32_t first_page_b, V validator = V{})
+      : flash_(flash),
+        first_page_{first_page_a, first_page_b},
+        pages_(pages_per_slot(flash.page_size())),
+        validator_(static_cast<V&&>(validator)) {}
 
   bool layout_ok() const {
     const std::uint32_t ps = flash_.page_size();
     const std::uint32_t n = flash_.page_count();
-    if (ps == 0 || ps % kWordBytes != 0 || pages_ == 0) return false;
+    if (ps == 0 || ps % hal::kWordBytes != 0 || pages_ == 0) return false;
     for (std::uint32_t first : first_page_) {
       if (first > n || n - first < pages_) return false;
     }
@@ -215,8 +149,8 @@ class ParamStore {
   // load() would not return. On any failure the slot load() returns is untouched.
   SaveResult save(const params::ParamSet& set) {
     SaveResult r;
-    r.check = validate(set, r.bad_index);
-    if (r.check != params::ParamStatus::ok) {
+    r.check = validate(set);
+    if (!r.check.ok()) {
       r.status = SaveStatus::refused;
       return r;
     }
@@ -242,15 +176,15 @@ class ParamStore {
     //    leave a page that reads all 1s but is not reliably erased).
     for (std::uint32_t p = 0; p < pages_; ++p) {
       r.flash = flash_.erase(first_page_[target] + p);
-      if (r.flash != FlashStatus::ok) return fail(r);
+      if (r.flash != hal::FlashStatus::ok) return fail(r);
     }
     // 2. payload, 3. header, 4. the commit word, last.
-    r.flash = flash_.program(base + kHeaderWords * kWordBytes, &img.words[kHeaderWords], kPayloadWords);
-    if (r.flash != FlashStatus::ok) return fail(r);
+    r.flash = flash_.program(base + kHeaderWords * hal::kWordBytes, &img.words[kHeaderWords], kPayloadWords);
+    if (r.flash != hal::FlashStatus::ok) return fail(r);
     r.flash = flash_.program(base, &img.words[0], kHeaderWords);
-    if (r.flash != FlashStatus::ok) return fail(r);
-    r.flash = flash_.program(base + (kSlotWords - 1) * kWordBytes, &img.words[kSlotWords - 1], 1);
-    if (r.flash != FlashStatus::ok) return fail(r);
+    if (r.flash != hal::FlashStatus::ok) return fail(r);
+    r.flash = flash_.program(base + (kSlotWords - 1) * hal::kWordBytes, &img.words[kSlotWords - 1], 1);
+    if (r.flash != hal::FlashStatus::ok) return fail(r);
     // 5. read back.
     const SlotInfo written = scan(target, scratch_set);
     if (written.state != SlotState::valid || written.generation != r.generation || !(scratch_set == set)) {
@@ -265,12 +199,11 @@ class ParamStore {
   // until the next save.
   SaveResult defaults() { return save(params::default_params()); }
 
-  // The validation a set passes before it is saved or offered as loaded: the one of
-  // ServoLoop::stage() (ranges, then the cross-parameter conditions of derive_loop_config).
-  params::ParamStatus validate(const params::ParamSet& set, std::size_t& bad_index) {
-    const params::ParamStatus s = params::check_ranges(set, bad_index);
-    if (s != params::ParamStatus::ok) return s;
-    return app::derive_loop_config(set, config_, bad_index);
+  // The validation a set passes before it is saved or offered as loaded: the ranges, then V.
+  params::SetCheck validate(const params::ParamSet& set) {
+    const params::SetCheck ranges = params::check_ranges(set);
+    if (!ranges.ok()) return ranges;
+    return validator_(set);
   }
 
  private:
@@ -299,16 +232,16 @@ class ParamStore {
   SlotInfo scan(std::size_t i, params::ParamSet& set) {
     SlotInfo info;
     const std::uint32_t base = slot_offset(i);
-    const std::uint32_t capacity_words = pages_ * flash_.page_size() / kWordBytes;
+    const std::uint32_t capacity_words = pages_ * flash_.page_size() / hal::kWordBytes;
     std::uint64_t hw[2];
-    if (flash_.read(base, hw, 2) != FlashStatus::ok) return read_error(info);
+    if (flash_.read(base, hw, 2) != hal::FlashStatus::ok) return read_error(info);
     const SlotHeader h = SlotHeader::from_words(hw[0], hw[1]);
     if (h.magic != kSlotMagic) {
       // Empty only if the whole slot reads erased (an interrupted erase may erase the header).
       for (std::uint32_t w = 0; w < capacity_words; ++w) {
         std::uint64_t v;
-        if (flash_.read(base + w * kWordBytes, &v, 1) != FlashStatus::ok) return read_error(info);
-        if (v != kErasedWord) {
+        if (flash_.read(base + w * hal::kWordBytes, &v, 1) != hal::FlashStatus::ok) return read_error(info);
+        if (v != hal::kErasedWord) {
           info.state = SlotState::corrupt;
           return info;
         }
@@ -327,7 +260,7 @@ class ParamStore {
     crc.add_word(hw[1]);
     for (std::uint32_t w = 0; w < payload_words; ++w) {
       std::uint64_t v;
-      if (flash_.read(base + (kHeaderWords + w) * kWordBytes, &v, 1) != FlashStatus::ok) return read_error(info);
+      if (flash_.read(base + (kHeaderWords + w) * hal::kWordBytes, &v, 1) != hal::FlashStatus::ok) return read_error(info);
       crc.add_word(v);
       if (current) {
         const std::size_t k = 2u * w;
@@ -336,7 +269,7 @@ class ParamStore {
       }
     }
     std::uint64_t commit;
-    if (flash_.read(base + (kHeaderWords + payload_words) * kWordBytes, &commit, 1) != FlashStatus::ok)
+    if (flash_.read(base + (kHeaderWords + payload_words) * hal::kWordBytes, &commit, 1) != hal::FlashStatus::ok)
       return read_error(info);
     if (commit != commit_word(crc.value())) {
       info.state = SlotState::corrupt;
@@ -347,8 +280,8 @@ class ParamStore {
       info.state = SlotState::foreign;
       return info;
     }
-    info.check = validate(set, info.bad_index);
-    info.state = info.check == params::ParamStatus::ok ? SlotState::valid : SlotState::inconsistent;
+    info.check = validate(set);
+    info.state = info.check.ok() ? SlotState::valid : SlotState::inconsistent;
     return info;
   }
 
@@ -360,7 +293,7 @@ class ParamStore {
   F& flash_;
   std::uint32_t first_page_[2];
   std::uint32_t pages_;
-  app::LoopConfig config_{};  // derive_loop_config's output, kept off the stack (~1 KiB)
+  V validator_;
 };
 
 }  // namespace hddservo::persist

@@ -16,9 +16,9 @@
 #include <cstdint>
 #include <string_view>
 
+#include "hal/flash.hpp"
 #include "params/param_table.hpp"
 #include "persist/crc32.hpp"
-#include "persist/flash.hpp"
 
 namespace hddservo::persist {
 
@@ -64,7 +64,7 @@ inline constexpr std::uint32_t kTableHash = detail::table_hash();
 inline constexpr std::uint32_t kPayloadWords = static_cast<std::uint32_t>((params::kParamCount + 1) / 2);
 inline constexpr std::uint32_t kHeaderWords = 2;
 inline constexpr std::uint32_t kSlotWords = kHeaderWords + kPayloadWords + 1;  // + commit word
-inline constexpr std::uint32_t kSlotBytes = kSlotWords * kWordBytes;
+inline constexpr std::uint32_t kSlotBytes = kSlotWords * hal::kWordBytes;
 
 constexpr std::uint64_t make_word(std::uint32_t lo, std::uint32_t hi) {
   return static_cast<std::uint64_t>(lo) | (static_cast<std::uint64_t>(hi) << 32);

@@ -1,7 +1,7 @@
-# Build-time device key for hddservo_core (security/device_key.cpp). To be included from
-# firmware/CMakeLists.txt after add_library(hddservo_core ...):
+# Build-time device key for hddservo_security (security/device_key.cpp). Included from
+# firmware/CMakeLists.txt:
 #   include(${CMAKE_CURRENT_SOURCE_DIR}/security/device_key.cmake)
-# Until then the image uses the development key (security/device_key.hpp), or the key can be
+# Without it the image uses the development key (security/device_key.hpp), or the key can be
 # passed by hand: -DCMAKE_CXX_FLAGS='-DHDDSERVO_DEVICE_KEY_HEX=\"<32 hex digits>\"'.
 #
 #   cmake --preset m4 -DHDDSERVO_DEVICE_KEY_HEX=$(cat keys/drive-0042.key)

@@ -3,7 +3,7 @@
 # (cross builds) and tests/mcu_drivers (host, against register fakes).
 add_library(hddservo_stm32_common INTERFACE)
 target_include_directories(hddservo_stm32_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hddservo_stm32_common INTERFACE hddservo_hal)
+target_link_libraries(hddservo_stm32_common INTERFACE hddservo_hal hddservo_drive)
 
 # hddservo_stm32_firmware(BACKEND <lib> CHIP <part>), called from a chip backend's CMakeLists.txt
 # (hal/stm32g4, hal/stm32g0) in the cross build of that part: the backend library <lib> (the

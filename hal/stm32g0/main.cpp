@@ -12,7 +12,7 @@ namespace {
 using hddservo::stm32g0::Board;
 using hddservo::stm32g0::G0B1;
 Board board;
-hddservo::hal::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
+hddservo::drive::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
 bool clock_ok = false;
 }  // namespace
 

@@ -11,7 +11,7 @@ namespace {
 using hddservo::stm32g4::Board;
 using hddservo::stm32g4::G474;
 Board board;                                  // static storage: no large objects on the stack
-hddservo::hal::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
+hddservo::drive::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
 bool clock_ok = false;                        // .bss: zero before board_early_init runs
 }  // namespace
 

@@ -33,7 +33,7 @@
 #include "hil/firmware_node.hpp"
 #include "file_flash/emulated_flash.hpp"
 #include "hil/process_clock.hpp"
-#include "persist/store_adapter.hpp"
+#include "app/store_adapter.hpp"
 #include "security/device_key.hpp"
 #include "security/unlock.hpp"
 #include "unlock/epoch_store.hpp"
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   }
 
   params::ParamSet set = params::default_params();
-  using Storage = persist::StoreAdapter<hal::EmulatedFlash>;
+  using Storage = app::StoreAdapter<hal::EmulatedFlash>;
   std::unique_ptr<hal::EmulatedFlash> flash;
   std::unique_ptr<Storage> storage;
   persist::LoadResult boot;
@@ -198,11 +198,10 @@ int main(int argc, char** argv) {
   }
   if (storage) {
     fw->set_storage(storage.get());
-    fw->param_service().set_boot_info(static_cast<std::uint8_t>(boot.status), boot.generation);
+    fw->param_service().set_boot_info(boot.status, boot.generation);
   }
-  std::size_t bad = 0;
-  if (const auto st = fw->loop().stage(set, bad); st != params::ParamStatus::ok) {
-    std::fprintf(stderr, "servo-fw: parameter %s: %s\n", params::kParamTable[bad].name.data(), params::to_string(st).data());
+  if (const params::SetCheck st = fw->loop().stage(set); !st.ok()) {
+    std::fprintf(stderr, "servo-fw: parameter %s: %s\n", params::kParamTable[st.bad_index].name.data(), params::to_string(st.status).data());
     return 2;
   }
   const std::int32_t nodes = set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>();

@@ -37,10 +37,8 @@ std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const 
 
 ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int32_t>& counts, const ReplayOptions& options) {
   auto loop = std::make_unique<app::ServoLoop>();
-  std::size_t bad = 0;
-  const auto status = loop->stage(set, bad);
-  if (status != params::ParamStatus::ok)
-    throw std::runtime_error(fmt::format("parameter {}: {}", hostlib::info(bad).name, params::to_string(status)));
+  if (const params::SetCheck check = loop->stage(set); !check.ok())
+    throw std::runtime_error(fmt::format("parameter {}: {}", hostlib::info(check.bad_index).name, params::to_string(check.status)));
   twin::TwinLoop twin(set);
 
   ReplayResult result;

@@ -29,8 +29,8 @@ bool StoreCommands::run(Drive& drive) {
       if (r.arg == protocol::kNoStorage) throw Refused("save: refused: the drive has no parameter storage (servo-fw --flash FILE)");
       const auto s = static_cast<persist::SaveStatus>(r.arg);
       std::string why(r.arg <= static_cast<std::uint8_t>(persist::SaveStatus::verify_failed) ? persist::to_string(s) : "unknown save status");
-      if (s == persist::SaveStatus::flash_error && r.data <= static_cast<std::uint32_t>(persist::FlashStatus::hardware_error))
-        why += fmt::format(" ({})", persist::to_string(static_cast<persist::FlashStatus>(r.data)));
+      if (s == persist::SaveStatus::flash_error && r.data <= static_cast<std::uint32_t>(hal::FlashStatus::hardware_error))
+        why += fmt::format(" ({})", hal::to_string(static_cast<hal::FlashStatus>(r.data)));
       throw Refused(fmt::format("save: failed: {}; the previously stored set is intact", why));
     }
     Drive::ok(r, "save");

@@ -28,8 +28,7 @@ void BM_ServoLoopStep(benchmark::State& state) {
   set.set<params::ParamId::controller>(static_cast<std::int32_t>(state.range(0)));
   set.set<params::ParamId::rbf_nx>(static_cast<std::int32_t>(state.range(1)));
   set.set<params::ParamId::rbf_nv>(static_cast<std::int32_t>(state.range(1)));
-  std::size_t bad = 0;
-  if (loop->stage(set, bad) != params::ParamStatus::ok) state.SkipWithError("parameter set refused");
+  if (!loop->stage(set).ok()) state.SkipWithError("parameter set refused");
   std::size_t i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(loop->step(counts[i++ & 4095]));

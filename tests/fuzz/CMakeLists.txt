@@ -21,9 +21,10 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Werror -O2 -g -fno-omit-frame-pointer
                       -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
   add_subdirectory(${HDDSERVO_ROOT}/firmware firmware)
+  add_subdirectory(${HDDSERVO_ROOT}/hal hal EXCLUDE_FROM_ALL)  # hddservo_hal, the concepts
   add_executable(fuzz_can_frames fuzz_can_frames.cpp)
-  target_include_directories(fuzz_can_frames PRIVATE ${HDDSERVO_ROOT}/hal/include ${HDDSERVO_ROOT}/host/hil/include)
-  target_link_libraries(fuzz_can_frames PRIVATE hddservo_core)
+  target_include_directories(fuzz_can_frames PRIVATE ${HDDSERVO_ROOT}/host/hil/include)
+  target_link_libraries(fuzz_can_frames PRIVATE hddservo_hal hddservo_core)
   target_link_options(fuzz_can_frames PRIVATE -fsanitize=fuzzer,address,undefined)
   return()
 endif()

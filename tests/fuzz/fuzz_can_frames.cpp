@@ -302,9 +302,8 @@ class Harness {
   }
 
   void check_active_set_valid() {
-    std::size_t bad = 0;
-    const auto st = app::derive_loop_config(node_->loop().params(), scratch_config_, bad);
-    FUZZ_CHECK(st == params::ParamStatus::ok, "the active set does not derive (status %u, index %zu)", unsigned(st), bad);
+    const params::SetCheck st = app::derive_loop_config(node_->loop().params(), scratch_config_);
+    FUZZ_CHECK(st.ok(), "the active set does not derive (status %u, index %zu)", unsigned(st.status), st.bad_index);
   }
 
   void next_sample(std::int16_t adc) {

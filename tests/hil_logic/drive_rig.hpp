@@ -67,8 +67,7 @@ struct LockRig {
     return set;
   }
   explicit LockRig(const params::ParamSet& set = pid_sine()) {
-    std::size_t bad = 0;
-    EXPECT_EQ(fw->loop().stage(set, bad), ParamStatus::ok);
+    EXPECT_EQ(fw->loop().stage(set).status, ParamStatus::ok);
     EXPECT_TRUE(session.begin(epochs, 0));
     fw->set_write_lock(&session);
     run_samples(10);

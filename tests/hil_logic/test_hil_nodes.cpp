@@ -35,8 +35,7 @@ struct Rig {
   Rig(const params::ParamSet& set, const hil::FaultInjection& faults = {}, hil::FirmwareNodeOptions fo = {})
       : drive(sim::load_preset("hdd")), fw(std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, fo)),
         plant(bus.plant, drive, 1, faults) {
-    std::size_t bad = 0;
-    EXPECT_EQ(fw->loop().stage(set, bad), params::ParamStatus::ok);
+    EXPECT_EQ(fw->loop().stage(set).status, params::ParamStatus::ok);
   }
   // One lockstep sample: SAMPLE out, everything the firmware has delivered, COMMAND back.
   loop::PlantSample sample(bool last, std::int64_t now_ns) {

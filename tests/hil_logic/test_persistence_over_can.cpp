@@ -1,5 +1,5 @@
 // Persistence over the bus: SAVE / LOAD / DEFAULTS through FirmwareNode and ParamService into a
-// persist::ParamStore on the flash emulation (hal/file_flash, STM32G4 page rules). A set saved over
+// app::ParamStore (persist::ParamStore) on the flash emulation (hal/file_flash, STM32G4 page rules). A set saved over
 // CAN is what the next boot loads; a power cut at any step of a SAVE leaves exactly the old or the
 // new set; LOAD and DEFAULTS only stage (COMMIT applies them at a sample boundary); every one of
 // them needs the unlock.
@@ -11,14 +11,14 @@
 #include <filesystem>
 #include <string>
 
+#include "app/store_adapter.hpp"
 #include "drive_rig.hpp"
 #include "file_flash/emulated_flash.hpp"
-#include "persist/store_adapter.hpp"
 
 namespace {
 using namespace hddservo;
 using namespace testing_support;
-using Adapter = persist::StoreAdapter<hal::EmulatedFlash>;
+using Adapter = app::StoreAdapter<hal::EmulatedFlash>;
 
 constexpr std::uint32_t kPage = 2048, kPages = 2;  // one 2 KiB page per slot, as on the G4/G0
 
@@ -34,7 +34,7 @@ struct StoredRig {
   LockRig rig{boot.from_flash() ? boot.set : LockRig::pid_sine()};
   explicit StoredRig(hal::EmulatedFlash& f) : flash(f) {
     rig.fw->set_storage(&storage);
-    rig.fw->param_service().set_boot_info(static_cast<std::uint8_t>(boot.status), boot.generation);
+    rig.fw->param_service().set_boot_info(boot.status, boot.generation);
   }
 };
 
@@ -216,7 +216,7 @@ TEST(PersistenceOverCan, PowerCutAtEveryStepOfASaveLeavesTheOldOrTheNewSet) {
             if (cut_inside) {
               EXPECT_EQ(s.status, ParamStatus::wrong_state);
               EXPECT_EQ(s.arg, static_cast<std::uint8_t>(persist::SaveStatus::flash_error));
-              EXPECT_EQ(s.data, static_cast<std::uint32_t>(persist::FlashStatus::power_lost));
+              EXPECT_EQ(s.data, static_cast<std::uint32_t>(hal::FlashStatus::power_lost));
             } else {
               EXPECT_EQ(s.status, ParamStatus::ok);
             }

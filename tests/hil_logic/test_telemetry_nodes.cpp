@@ -36,8 +36,7 @@ struct TelemetryRig {
     auto set = params::default_params();
     params::apply_scenario(set, scenario);
     set.set<params::ParamId::controller>(controller);
-    std::size_t bad = 0;
-    EXPECT_EQ(fw->loop().stage(set, bad), params::ParamStatus::ok);
+    EXPECT_EQ(fw->loop().stage(set).status, params::ParamStatus::ok);
   }
   // Frames the firmware sent, sorted to the plant and to the host.
   void deliver() {

@@ -85,8 +85,7 @@ TEST(Replay, IsBitExactWithServoLoopAndRejectsFractionalCounts) {
   for (int k = 0; k < 3000; ++k) counts.push_back(static_cast<std::int32_t>(std::lround(400 * std::sin(k * 0.01))));
   const auto result = replay::run_replay(set, counts, replay::ReplayOptions{true});
   app::ServoLoop loop;
-  std::size_t bad = 0;
-  ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   for (std::size_t k = 0; k < counts.size(); ++k) ASSERT_EQ(result.rows[k][11], loop.step(counts[k])) << k;
   EXPECT_LT(result.max_twin_difference_V, 5.0 / 32768);
 

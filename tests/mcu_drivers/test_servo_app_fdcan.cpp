@@ -12,7 +12,7 @@
 #include <vector>
 #include <cstdint>
 
-#include "hal/servo_app.hpp"
+#include "drive/servo_app.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
 #include "protocol/telemetry_frames.hpp"
@@ -100,7 +100,7 @@ struct ServiceFixture : ::testing::Test {
   std::array<std::uint32_t, f::kRamWords> ram{};
   s::FdcanConfigRegs config{};
   FdcanBoard board{&regs, ram.data(), &config};
-  hddservo::hal::ServoApp<FdcanBoard> app{board, kNode};
+  hddservo::drive::ServoApp<FdcanBoard> app{board, kNode};
 
   void SetUp() override {
     ASSERT_TRUE(board.can.init());

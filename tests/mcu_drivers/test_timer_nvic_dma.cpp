@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "control/signals.hpp"
-#include "hal/servo_app.hpp"
+#include "drive/servo_app.hpp"
 #include "stm32_common/basic_timer.hpp"
 #include "stm32_common/dma.hpp"
 #include "stm32_common/nvic.hpp"
@@ -16,8 +16,8 @@ namespace s = hddservo::stm32;
 // The boards model hal::Board and ServoApp accepts them (its static_assert checks the period).
 static_assert(hddservo::hal::Board<hddservo::stm32g4::Board>);
 static_assert(hddservo::hal::Board<hddservo::stm32g0::Board>);
-static_assert(sizeof(hddservo::hal::ServoApp<hddservo::stm32g4::Board>) > 0);
-static_assert(sizeof(hddservo::hal::ServoApp<hddservo::stm32g0::Board>) > 0);
+static_assert(sizeof(hddservo::drive::ServoApp<hddservo::stm32g4::Board>) > 0);
+static_assert(sizeof(hddservo::drive::ServoApp<hddservo::stm32g0::Board>) > 0);
 
 TEST(SampleTimer, G474Tim6At170MHzIs10kHzExactly) {
   using T = hddservo::stm32g4::Board::Timer;

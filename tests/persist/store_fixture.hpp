@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/store_adapter.hpp"
 #include "file_flash/emulated_flash.hpp"
 #include "params/param_table.hpp"
 #include "persist/param_store.hpp"
@@ -14,11 +15,11 @@ using hddservo::hal::EmulatedFlash;
 using hddservo::params::ParamId;
 using hddservo::params::ParamSet;
 using hddservo::persist::LoadStatus;
-using hddservo::persist::ParamStore;
 using hddservo::persist::SaveStatus;
 using hddservo::persist::Slot;
 using hddservo::persist::SlotState;
-using Store = ParamStore<EmulatedFlash>;
+// The drive's store: ServoLoop::stage()'s validation (app::StageCheck) after the ranges.
+using Store = hddservo::app::ParamStore<EmulatedFlash>;
 
 // A valid set that differs from the defaults (and from variant(m) for every other m).
 inline ParamSet variant(int n) {

@@ -13,8 +13,8 @@ namespace {
 
 using hddservo::hal::CutModel;
 using hddservo::hal::EmulatedFlash;
-using hddservo::persist::FlashStatus;
-using hddservo::persist::kErasedWord;
+using hddservo::hal::FlashStatus;
+using hddservo::hal::kErasedWord;
 
 std::uint64_t word_at(const EmulatedFlash& f, std::uint32_t offset) {
   std::uint64_t v = 0;

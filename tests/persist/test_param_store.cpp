@@ -8,6 +8,7 @@ namespace {
 
 using namespace persist_test;
 namespace persist = hddservo::persist;
+namespace hal = hddservo::hal;
 
 TEST(ParamStore, FormatFacts) {
   EXPECT_EQ(persist::kSlotWords, 2u + (hddservo::params::kParamCount + 1) / 2 + 1);
@@ -73,8 +74,8 @@ TEST(ParamStore, ExplicitLayoutAndBadLayouts) {
   ASSERT_EQ(store.save(variant(2)).status, SaveStatus::ok);
   for (std::uint32_t off = 0; off < 6 * 2048; off += 8) {
     std::uint64_t v = 0;
-    ASSERT_EQ(flash.read(off, &v, 1), hddservo::persist::FlashStatus::ok);
-    ASSERT_EQ(v, hddservo::persist::kErasedWord) << "pages 0..5 untouched";
+    ASSERT_EQ(flash.read(off, &v, 1), hddservo::hal::FlashStatus::ok);
+    ASSERT_EQ(v, hddservo::hal::kErasedWord) << "pages 0..5 untouched";
   }
   EXPECT_EQ(Store(flash, 6, 7).load().set, variant(2));
 
@@ -145,8 +146,8 @@ void write_foreign_slot(EmulatedFlash& flash, std::uint32_t page, std::uint32_t 
   persist::Crc32 crc;
   for (std::uint32_t i = 0; i + 1 < persist::kSlotWords; ++i) crc.add_word(img.words[i]);
   img.words[persist::kSlotWords - 1] = persist::commit_word(crc.value());
-  ASSERT_EQ(flash.erase(page), persist::FlashStatus::ok);
-  ASSERT_EQ(flash.program(page * flash.page_size(), img.words, persist::kSlotWords), persist::FlashStatus::ok);
+  ASSERT_EQ(flash.erase(page), hal::FlashStatus::ok);
+  ASSERT_EQ(flash.program(page * flash.page_size(), img.words, persist::kSlotWords), hal::FlashStatus::ok);
 }
 
 TEST(ParamStore, TableHashMismatchGivesDefaultsTableChanged) {
@@ -187,12 +188,12 @@ TEST(ParamStore, SaveRefusesInvalidSets) {
   out_of_range.set<ParamId::rbf_nx>(8);
   auto s = store.save(out_of_range);
   EXPECT_EQ(s.status, SaveStatus::refused);
-  EXPECT_EQ(s.check, hddservo::params::ParamStatus::out_of_range);
-  EXPECT_EQ(s.bad_index, hddservo::params::kIndex<ParamId::rbf_nx>);
+  EXPECT_EQ(s.check.status, hddservo::params::ParamStatus::out_of_range);
+  EXPECT_EQ(s.check.bad_index, hddservo::params::kIndex<ParamId::rbf_nx>);
   s = store.save(inconsistent_set());
   EXPECT_EQ(s.status, SaveStatus::refused);
-  EXPECT_EQ(s.check, hddservo::params::ParamStatus::inconsistent);
-  EXPECT_EQ(s.bad_index, hddservo::params::kIndex<ParamId::rbf_x_max>);
+  EXPECT_EQ(s.check.status, hddservo::params::ParamStatus::inconsistent);
+  EXPECT_EQ(s.check.bad_index, hddservo::params::kIndex<ParamId::rbf_x_max>);
   EXPECT_EQ(flash.steps(), 0u) << "a refused set never touches the flash";
 }
 
@@ -200,8 +201,8 @@ TEST(ParamStore, SaveRefusesInvalidSets) {
 // limits changed, or a writer that skipped the checks).
 void write_raw_slot(EmulatedFlash& flash, std::uint32_t page, const ParamSet& set, std::uint32_t generation) {
   const auto img = persist::encode_slot(set, generation);
-  ASSERT_EQ(flash.erase(page), persist::FlashStatus::ok);
-  ASSERT_EQ(flash.program(page * flash.page_size(), img.words, persist::kSlotWords), persist::FlashStatus::ok);
+  ASSERT_EQ(flash.erase(page), hal::FlashStatus::ok);
+  ASSERT_EQ(flash.program(page * flash.page_size(), img.words, persist::kSlotWords), hal::FlashStatus::ok);
 }
 
 TEST(ParamStore, CrcValidButInconsistentSetIsRefusedOnLoad) {
@@ -213,8 +214,8 @@ TEST(ParamStore, CrcValidButInconsistentSetIsRefusedOnLoad) {
     EXPECT_EQ(r.status, LoadStatus::loaded_slot_a) << "the older, consistent slot";
     EXPECT_EQ(r.set, variant(1));
     EXPECT_EQ(r.slot[1].state, SlotState::inconsistent);
-    EXPECT_EQ(r.slot[1].check, hddservo::params::ParamStatus::inconsistent);
-    EXPECT_EQ(r.slot[1].bad_index, hddservo::params::kIndex<ParamId::rbf_x_max>);
+    EXPECT_EQ(r.slot[1].check.status, hddservo::params::ParamStatus::inconsistent);
+    EXPECT_EQ(r.slot[1].check.bad_index, hddservo::params::kIndex<ParamId::rbf_x_max>);
   }
   {
     EmulatedFlash flash(2048, 2);
@@ -225,8 +226,8 @@ TEST(ParamStore, CrcValidButInconsistentSetIsRefusedOnLoad) {
     EXPECT_EQ(r.status, LoadStatus::defaults_inconsistent);
     EXPECT_EQ(r.set, hddservo::params::default_params());
     EXPECT_EQ(r.slot[1].state, SlotState::inconsistent);
-    EXPECT_EQ(r.slot[1].check, hddservo::params::ParamStatus::out_of_range);
-    EXPECT_EQ(r.slot[1].bad_index, 0u);
+    EXPECT_EQ(r.slot[1].check.status, hddservo::params::ParamStatus::out_of_range);
+    EXPECT_EQ(r.slot[1].check.bad_index, 0u);
     // The next save goes above generation 3 and the store loads it.
     Store store(flash);
     const auto s = store.save(variant(2));
@@ -270,7 +271,7 @@ TEST(ParamStore, FlashErrorsAreReported) {
   flash.cut_power_at(0, CutModel::not_started);
   const auto s = store.save(variant(2));
   EXPECT_EQ(s.status, SaveStatus::flash_error);
-  EXPECT_EQ(s.flash, hddservo::persist::FlashStatus::power_lost);
+  EXPECT_EQ(s.flash, hddservo::hal::FlashStatus::power_lost);
   EXPECT_EQ(s.slot, Slot::b);
   EXPECT_EQ(s.generation, 2u);
   const auto r = store.load();

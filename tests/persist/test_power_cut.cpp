@@ -20,6 +20,7 @@ namespace {
 
 using namespace persist_test;
 namespace persist = hddservo::persist;
+namespace hal = hddservo::hal;
 
 struct Expect {
   ParamSet set;
@@ -85,7 +86,7 @@ Coverage sweep(const Geometry g, int history, bool ecc) {
           const auto s = store.save(new_state.set);
           if (k < total) {
             EXPECT_EQ(s.status, SaveStatus::flash_error) << where;
-            EXPECT_EQ(s.flash, persist::FlashStatus::power_lost) << where;
+            EXPECT_EQ(s.flash, hal::FlashStatus::power_lost) << where;
             EXPECT_EQ(flash.steps() - before, k + 1) << where << ": the save stops at the cut";
           } else {
             EXPECT_EQ(s.status, SaveStatus::ok) << where;
@@ -100,9 +101,9 @@ Coverage sweep(const Geometry g, int history, bool ecc) {
           // stays erased until the very last step.
           std::uint64_t commit = 0;
           const std::uint32_t off = Store(flash).first_page(new_state.slot) * g.page_size +
-                                    (persist::kSlotWords - 1) * persist::kWordBytes;
-          EXPECT_EQ(flash.read(off, &commit, 1), persist::FlashStatus::ok);
-          EXPECT_EQ(commit, persist::kErasedWord) << where << ": commit word written before the payload and header";
+                                    (persist::kSlotWords - 1) * hal::kWordBytes;
+          EXPECT_EQ(flash.read(off, &commit, 1), hal::FlashStatus::ok);
+          EXPECT_EQ(commit, hal::kErasedWord) << where << ": commit word written before the payload and header";
         }
         const auto r = Store(flash).load();
         const bool got_new = check_old_or_new(r, old_state, new_state, where);

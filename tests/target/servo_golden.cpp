@@ -5,7 +5,7 @@
 // With DUMP_N, the first DUMP_N samples are also printed with servo_golden::dump_line() (the
 // host twin prints the same lines), to find where a mismatch starts.
 // With `telemetry`, each step is followed by TelemetryService::on_sample() as in the images'
-// sample interrupt (hal/servo_app.hpp; a 512-word capture, the images' size), in its most
+// sample interrupt (drive/servo_app.hpp; a 512-word capture, the images' size), in its most
 // expensive configuration: streaming all ten signals at decimation 1 and a capture of all nine
 // capturable signals, re-armed as soon as it is done (triggers `now` and `step` in turn, so the
 // arm request, the trigger test, the firing and the recording all occur). Between samples the

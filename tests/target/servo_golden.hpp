@@ -22,8 +22,7 @@ inline bool configure(hddservo::app::ServoLoop& loop, int controller, std::strin
   auto set = hddservo::params::default_params();
   hddservo::params::apply_scenario(set, *s);
   set.set<hddservo::params::ParamId::controller>(controller);
-  std::size_t bad = 0;
-  return loop.stage(set, bad) == hddservo::params::ParamStatus::ok;
+  return loop.stage(set).ok();
 }
 
 // FNV-1a over the DAC words as uint16: printed by both sides.

@@ -22,7 +22,7 @@
 set -euo pipefail
 
 # Fingerprint of what IMAGE was built from: every file under REPO that the compiler recorded as
-# a dependency of hddservo_core's and the image's objects (ninja -t deps), plus the list of
+# a dependency of the firmware modules' and the image's objects (ninja -t deps), plus the list of
 # firmware .cpp files (the host twin compiles them all). Recomputed at test time: a source
 # edited (or a .cpp added) since the last build shows up as STALE instead of a bogus
 # host/target mismatch, while files the image does not depend on do not matter.
@@ -32,7 +32,7 @@ fingerprint() {
   while [ "$root" != / ] && [ ! -f "$root/CMakeCache.txt" ]; do root=$(dirname "$root"); done
   name=$(basename "$image" .elf)
   local objs=()
-  mapfile -t objs < <(cd "$root" && find firmware/CMakeFiles/hddservo_core.dir \
+  mapfile -t objs < <(cd "$root" && find firmware/CMakeFiles \
                         "tests/target/CMakeFiles/$name.dir" -name '*.obj' 2>/dev/null | LC_ALL=C sort)
   {
     find "$repo/firmware" -name '*.cpp' | LC_ALL=C sort
@@ -75,7 +75,7 @@ host_bin="$work/servo_golden_host"
 if [ ! -x "$host_bin" ] || [ "$(cat "$host_bin.sources" 2>/dev/null)" != "$now" ]; then
   mapfile -t cpps < <(find "$repo/firmware" -name '*.cpp' | LC_ALL=C sort)
   echo "building host twin with ${CXX:-c++} (${#cpps[@]} firmware sources)"
-  "${CXX:-c++}" -std=c++20 -O2 -Wall -Wextra -Werror -I"$repo/firmware" "${cpps[@]}" \
+  "${CXX:-c++}" -std=c++20 -O2 -Wall -Wextra -Werror -I"$repo/firmware" -I"$repo/hal/include" "${cpps[@]}" \
     "$repo/tests/target/host/servo_golden_host.cpp" -o "$host_bin.tmp.$$"
   mv "$host_bin.tmp.$$" "$host_bin"
   echo "$now" >"$host_bin.sources"

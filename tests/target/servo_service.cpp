@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "cortex_m/console.hpp"
-#include "hal/servo_app.hpp"
+#include "drive/servo_app.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
 #include "stm32_common/fdcan.hpp"
@@ -54,7 +54,7 @@ struct RamBoard {
 };
 
 RamBoard board;
-hddservo::hal::ServoApp<RamBoard> app{board, 1};
+hddservo::drive::ServoApp<RamBoard> app{board, 1};
 std::uint32_t rx_get = 0, tx_put = 0;
 int failures = 0;
 
@@ -169,7 +169,7 @@ int main() {
             r.command == protocol::kUnknownCommandResponse,
         "unknown command answered as malformed");
   *kSystCsr = 0u;
-  const hddservo::hal::ServiceCounters& c = app.service_counters();
+  const hddservo::drive::ServiceCounters& c = app.service_counters();
   out.str("servo_service requests=").udec(c.param_requests).str(" heartbeats=").udec(c.heartbeats)
       .str(" samples=").udec(app.samples()).str(" generation=").udec(app.loop().generation())
       .str(" rx_frames=").udec(board.can.counters().rx_frames).str(" failures=").dec(failures).nl();

@@ -24,8 +24,8 @@ app::LoopConfig config_with(double& gamma, double& sigma_w) {
   gamma = std::ldexp(set.get<ParamId::nn_gamma>(), -24);
   sigma_w = std::ldexp(set.get<ParamId::nn_sigma_w>(), -8);
   app::LoopConfig cfg;
-  std::size_t bad = 0;
-  EXPECT_EQ(app::derive_loop_config(set, cfg, bad), params::ParamStatus::ok) << params::kParamTable[bad].name;
+  const params::SetCheck check = app::derive_loop_config(set, cfg);
+  EXPECT_EQ(check.status, params::ParamStatus::ok) << params::kParamTable[check.bad_index].name;
   return cfg;
 }
 
@@ -111,9 +111,9 @@ TEST(NnWeights, LeakageOfOneOrMorePerSampleIsRejectedAtCommit) {
   set.set<ParamId::nn_gamma>(1 << 24);         // gamma = 1
   set.set<ParamId::nn_sigma_w>(10000 << 8);    // a = 1e-4 * 1 * 1e4 = 1: no contraction
   app::LoopConfig cfg;
-  std::size_t bad = 0;
-  EXPECT_EQ(app::derive_loop_config(set, cfg, bad), params::ParamStatus::inconsistent);
-  EXPECT_EQ(params::kParamTable[bad].id, ParamId::nn_sigma_w);
+  const params::SetCheck check = app::derive_loop_config(set, cfg);
+  EXPECT_EQ(check.status, params::ParamStatus::inconsistent);
+  EXPECT_EQ(params::kParamTable[check.bad_index].id, ParamId::nn_sigma_w);
 }
 
 TEST(NnWeights, OneIncrementMatchesTGammaAbsRTimesTheNodeOutput) {

@@ -29,14 +29,14 @@ TEST(ParamTable, IdsAndNamesAreUniqueAndDefaultsInRange) {
 
 TEST(ParamTable, DefaultsAndEveryScenarioDerive) {
   app::LoopConfig config;
-  std::size_t bad = 0;
   auto set = params::default_params();
-  ASSERT_EQ(app::derive_loop_config(set, config, bad), ParamStatus::ok) << params::kParamTable[bad].name;
+  const params::SetCheck defaults = app::derive_loop_config(set, config);
+  ASSERT_EQ(defaults.status, ParamStatus::ok) << params::kParamTable[defaults.bad_index].name;
   for (const auto& s : params::kScenarios) {
     params::apply_scenario(set, s.scenario);
     for (int mode = 0; mode <= 2; ++mode) {
       set.set<ParamId::controller>(mode);
-      EXPECT_EQ(app::derive_loop_config(set, config, bad), ParamStatus::ok) << s.name;
+      EXPECT_EQ(app::derive_loop_config(set, config).status, ParamStatus::ok) << s.name;
     }
   }
 }
@@ -63,9 +63,9 @@ TEST(ServoLoopParams, OutOfRangeIsRejectedAndActiveSetUnchanged) {
   auto set = before;
   const auto i = *params::index_of(ParamId::nn_lambda);
   set.raw[i] = params::kParamTable[i].max_raw + 1;
-  std::size_t bad = 0;
-  EXPECT_EQ(loop.stage(set, bad), ParamStatus::out_of_range);
-  EXPECT_EQ(bad, i);
+  const params::SetCheck check = loop.stage(set);
+  EXPECT_EQ(check.status, ParamStatus::out_of_range);
+  EXPECT_EQ(check.bad_index, i);
   EXPECT_FALSE(loop.commit_pending());
   loop.step(0);
   EXPECT_EQ(loop.params(), before);
@@ -74,26 +74,28 @@ TEST(ServoLoopParams, OutOfRangeIsRejectedAndActiveSetUnchanged) {
 
 TEST(ServoLoopParams, InconsistentSetsNameTheParameter) {
   app::ServoLoop loop;
-  std::size_t bad = 0;
   {
     auto set = loop.params();  // leakage T gamma sigma_w >= 1 would not contract
     set.set<ParamId::nn_gamma>(100 << 24);  // T gamma sigma_w = 1e-4 * 100 * 7000 = 70
     set.set<ParamId::nn_sigma_w>(7000 << 8);
-    EXPECT_EQ(loop.stage(set, bad), ParamStatus::inconsistent);
-    EXPECT_EQ(params::kParamTable[bad].id, ParamId::nn_sigma_w);
+    const params::SetCheck check = loop.stage(set);
+    EXPECT_EQ(check.status, ParamStatus::inconsistent);
+    EXPECT_EQ(params::kParamTable[check.bad_index].id, ParamId::nn_sigma_w);
   }
   {
     auto set = loop.params();  // empty x span for a 5-node axis
     set.set<ParamId::rbf_x_max>(set.get<ParamId::rbf_x_min>());
-    EXPECT_EQ(loop.stage(set, bad), ParamStatus::inconsistent);
-    EXPECT_EQ(params::kParamTable[bad].id, ParamId::rbf_x_max);
+    const params::SetCheck check = loop.stage(set);
+    EXPECT_EQ(check.status, ParamStatus::inconsistent);
+    EXPECT_EQ(params::kParamTable[check.bad_index].id, ParamId::rbf_x_max);
   }
   {
     auto set = loop.params();  // 50 um at 9999 Hz: acceleration beyond the Q2 range
     set.set<ParamId::ref_amplitude>(50 << 24);
     set.set<ParamId::ref_freq>(9999 << 16);
-    EXPECT_EQ(loop.stage(set, bad), ParamStatus::inconsistent);
-    EXPECT_EQ(params::kParamTable[bad].id, ParamId::ref_freq);
+    const params::SetCheck check = loop.stage(set);
+    EXPECT_EQ(check.status, ParamStatus::inconsistent);
+    EXPECT_EQ(params::kParamTable[check.bad_index].id, ParamId::ref_freq);
   }
   EXPECT_FALSE(loop.commit_pending());
   EXPECT_EQ(loop.params(), params::default_params());
@@ -104,12 +106,11 @@ TEST(ServoLoopParams, CommitLandsOnTheNextSampleBoundary) {
   for (int k = 0; k < 5; ++k) loop.step(0);
   auto set = loop.params();
   set.set<ParamId::controller>(1);
-  std::size_t bad = 0;
-  ASSERT_EQ(loop.stage(set, bad), ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, ParamStatus::ok);
   EXPECT_TRUE(loop.commit_pending());
   EXPECT_EQ(loop.last().generation, 0u);
   // A second stage before the swap is refused: the published set is never overwritten mid-flight.
-  EXPECT_EQ(loop.stage(params::default_params(), bad), ParamStatus::wrong_state);
+  EXPECT_EQ(loop.stage(params::default_params()).status, ParamStatus::wrong_state);
   loop.step(0);
   EXPECT_FALSE(loop.commit_pending());
   EXPECT_EQ(loop.last().generation, 1u);

@@ -27,8 +27,7 @@ TEST(Scaling, EverySignalKeepsFourfoldHeadroomInThePaperScenarios) {
       params::apply_scenario(set, scenario.scenario);
       set.set<params::ParamId::controller>(controller);
       app::ServoLoop loop;
-      std::size_t bad = 0;
-      ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+      ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
       testing_support::DoubleIntegrator plant;
       Peak x{"x_um", 128}, v{"v_um_s", 131072}, xd{"x_d_um", 128}, dxd{"dx_d_um_s", 131072}, ddxd{"ddx_d_um_s2", 5.4e8},
           e{"e_um", 128}, r{"r_um_s", 131072}, ddxr{"ddx_r_um_s2", 5.4e8}, u{"u_V", 16}, sig{"sigma_hat", 7.8e-3},

@@ -14,8 +14,7 @@ void configure(app::ServoLoop& loop, int controller, params::Scenario scenario) 
   auto set = params::default_params();
   params::apply_scenario(set, scenario);
   set.set<ParamId::controller>(controller);
-  std::size_t bad = 0;
-  ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
 }
 
 TEST(ServoLoop, FullScaleAndOverRangeAdcSaturateNeverWrap) {
@@ -51,8 +50,7 @@ TEST(ServoLoop, CommandSaturatesAtTheDacRange) {
   loop.step(0);  // takes the configured set
   auto set = loop.params();
   set.set<ParamId::pid_kp>(1 << 28);  // 1 V/um: 55 um of error asks for 55 V
-  std::size_t bad = 0;
-  ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   // Held at +60 um: the command sits on the negative rail, sample after sample, never wraps.
   for (int k = 0; k < 50; ++k) {
     EXPECT_EQ(loop.step(24576), -32767) << k;  // u saturates at -full scale * 32767/32768
@@ -77,11 +75,10 @@ TEST(ServoLoop, ModeChangeResetsTheIncomingController) {
   EXPECT_GT(loop_phi_after_200, 0);
   auto set = loop.params();
   set.set<ParamId::controller>(1);
-  std::size_t bad = 0;
-  ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   loop.step(100);
   set.set<ParamId::controller>(2);
-  ASSERT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   loop.step(100);
   // One NN sample after the reset: phi_hat holds a single increment, not 200.
   const auto phi_one = loop.nn().estimates().phi_hat.raw;

@@ -43,8 +43,7 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
   params::apply_scenario(set, scenario);
   set.set<ParamId::controller>(controller);
   app::ServoLoop loop;
-  std::size_t bad = 0;
-  EXPECT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  EXPECT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   twin::TwinLoop twin(set);
   testing_support::DoubleIntegrator plant;
 
@@ -155,8 +154,7 @@ double peak_phi_hat(std::int32_t phi_max_raw, double* twin_peak) {
   set.set<ParamId::controller>(2);
   set.set<ParamId::nn_phi_max>(phi_max_raw);
   app::ServoLoop loop;
-  std::size_t bad = 0;
-  EXPECT_EQ(loop.stage(set, bad), params::ParamStatus::ok);
+  EXPECT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   twin::TwinLoop twin(set);
   testing_support::DoubleIntegrator plant;
   double peak = 0, u_held = 0;

@@ -11,10 +11,6 @@
 
 namespace hddservo::hal {
 
-using persist::FlashStatus;
-using persist::kErasedWord;
-using persist::kWordBytes;
-
 std::string_view to_string(CutModel m) {
   switch (m) {
     case CutModel::not_started: return "not_started";

@@ -1,5 +1,5 @@
 // The HAL, fixed at compile time: each driver is a concept, each backend a type that models it.
-// The servo core never includes a backend header; ServoApp<Board> (app/servo_app.hpp) is the only
+// The servo core never includes a backend header; ServoApp<Board> (drive/servo_app.hpp) is the only
 // place where a backend meets ServoLoop, and it does so through these concepts - no virtual calls
 // on the sample path.
 #pragma once

@@ -43,13 +43,12 @@ params::ParamSet parse_param_text(std::string_view text, const std::string& sour
     set.raw[*index] = *raw.raw;
   }
   app::LoopConfig config;
-  std::size_t bad = 0;
-  const params::ParamStatus status = app::derive_loop_config(set, config, bad);
-  if (status != params::ParamStatus::ok) {
-    const auto* node = table.get(info(bad).name);
+  const params::SetCheck check = app::derive_loop_config(set, config);
+  if (!check.ok()) {
+    const auto* node = table.get(info(check.bad_index).name);
     const auto line = node ? node->source().begin.line : 0;
     throw ParamFileError(fmt::format("{}:{}: {}: {} (the set as a whole: see docs/control.md on stability limits)",
-                                     source_name, line, info(bad).name, params::to_string(status)));
+                                     source_name, line, info(check.bad_index).name, params::to_string(check.status)));
   }
   return set;
 }

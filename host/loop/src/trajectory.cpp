@@ -98,10 +98,8 @@ InProcessRun run_in_process(const sim::PlantParams& plant_params, const params::
 InProcessRun run_in_process(const sim::PlantParams& plant_params, const params::ParamSet& set, std::uint32_t samples,
                             bool computational_delay, Recording recording) {
   auto loop = std::make_unique<app::ServoLoop>();
-  std::size_t bad = 0;
-  const auto status = loop->stage(set, bad);
-  if (status != params::ParamStatus::ok)
-    throw std::runtime_error(fmt::format("parameter {}: {}", params::kParamTable[bad].name, params::to_string(status)));
+  if (const params::SetCheck check = loop->stage(set); !check.ok())
+    throw std::runtime_error(fmt::format("parameter {}: {}", params::kParamTable[check.bad_index].name, params::to_string(check.status)));
   DriveSide drive(plant_params, computational_delay);
   const std::int32_t nodes = set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>();
   InProcessRun run;

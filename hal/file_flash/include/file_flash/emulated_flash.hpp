@@ -1,7 +1,7 @@
 // EmulatedFlash: the STM32G4/G0 main-flash rules on the host, over RAM (fast unit tests) or a
-// file (the firmware process on Linux: parameters survive a restart). Models persist::Flash.
+// file (the firmware process on Linux: parameters survive a restart). Models hal::Flash.
 //
-// Rules (the same as firmware/persist/flash.hpp and the part):
+// Rules (the same as hal/include/hal/flash.hpp and the part):
 //   * erase(page): the page becomes 0xFF; one step.
 //   * program(offset, words, n): offset 8-byte aligned (else unaligned), inside the region (else
 //     out_of_range, nothing written); the n double words are programmed in ascending order, one
@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "persist/flash.hpp"
+#include "hal/flash.hpp"
 
 namespace hddservo::hal {
 
@@ -63,12 +63,12 @@ class EmulatedFlash {
   EmulatedFlash& operator=(const EmulatedFlash&) = delete;
   ~EmulatedFlash();
 
-  // --- persist::Flash ------------------------------------------------------------------------
+  // --- hal::Flash ------------------------------------------------------------------------------
   std::uint32_t page_size() const { return page_size_; }
   std::uint32_t page_count() const { return page_count_; }
-  persist::FlashStatus erase(std::uint32_t page);
-  persist::FlashStatus program(std::uint32_t offset, const std::uint64_t* words, std::size_t n);
-  persist::FlashStatus read(std::uint32_t offset, std::uint64_t* out, std::size_t n) const;
+  FlashStatus erase(std::uint32_t page);
+  FlashStatus program(std::uint32_t offset, const std::uint64_t* words, std::size_t n);
+  FlashStatus read(std::uint32_t offset, std::uint64_t* out, std::size_t n) const;
 
   // --- fault injection -------------------------------------------------------------------------
   // Interrupt the step that comes after `steps_from_now` more completed steps (0: the next one).
@@ -85,7 +85,7 @@ class EmulatedFlash {
   // the part). With the model on, read() of such a word fails with hardware_error - what the MCU
   // driver reports - until its page is erased. Not kept in the file.
   void model_ecc(bool on) { ecc_ = on; }
-  bool ecc_error(std::uint32_t offset) const { return ecc_bad_.at(offset / persist::kWordBytes); }
+  bool ecc_error(std::uint32_t offset) const { return ecc_bad_.at(offset / kWordBytes); }
 
   // --- statistics and test access --------------------------------------------------------------
   std::uint64_t steps() const { return steps_; }       // erase + double-word program steps begun
@@ -126,6 +126,6 @@ class EmulatedFlash {
   std::uint64_t programs_ = 0;
 };
 
-static_assert(persist::Flash<EmulatedFlash>);
+static_assert(Flash<EmulatedFlash>);
 
 }  // namespace hddservo::hal

@@ -15,7 +15,7 @@
 #include "app/servo_loop.hpp"
 #include "control/signals.hpp"
 #include "cortex_m/startup.h"
-#include "hal/servo_app.hpp"
+#include "drive/servo_app.hpp"
 #include "stm32_common/mmio.hpp"
 
 namespace hddservo::stm32 {
@@ -23,7 +23,7 @@ namespace hddservo::stm32 {
 inline constexpr std::uint8_t kNodeId = 1;  // CAN node: requests 0x601, responses 0x581, HEARTBEAT 0x701
 
 template <class B>
-[[noreturn]] void run_firmware(B& board, hal::ServoApp<B>& app, bool clock_ok) {
+[[noreturn]] void run_firmware(B& board, drive::ServoApp<B>& app, bool clock_ok) {
   if (!clock_ok || !board.init()) {
     // The timing the drivers were computed for is not there (no HSE/PLL) or FDCAN is dead: never
     // drive the VCM.

@@ -22,9 +22,9 @@
 #include "app/param_storage.hpp"
 #include "app/servo_loop.hpp"
 #include "app/telemetry_service.hpp"
+#include "drive/param_can.hpp"
+#include "drive/servo_app.hpp"
 #include "hal/interfaces.hpp"
-#include "hal/param_can.hpp"
-#include "hal/servo_app.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
 #include "security/unlock_service.hpp"
@@ -125,7 +125,7 @@ class FirmwareNode {
 
   NodeEvent on_frame(const hal::CanFrame& f, std::int64_t now_ns) {
     heartbeat_if_due(now_ns);
-    if (hal::is_param_request(f, options_.node)) {
+    if (drive::is_param_request(f, options_.node)) {
       if (!f.fd && security::is_security_request(f.data.data(), f.length))
         answer_security(security::handle_security_request(lock_, f.data.data(), f.length, now_ms(now_ns)));
       else if (!f.fd && f.length > 0 && protocol::is_telemetry_command(f.data[0]))
@@ -281,7 +281,7 @@ class FirmwareNode {
       (void)board_.can.send(out);
       return;
     }
-    const hal::CanFrame out = hal::param_response(app_.params(), f, options_.node, now_ms(now_ns));
+    const hal::CanFrame out = drive::param_response(app_.params(), f, options_.node, now_ms(now_ns));
     (void)board_.can.send(out);
   }
 
@@ -306,7 +306,7 @@ class FirmwareNode {
 
   FirmwareNodeOptions options_;
   HilBoard<Can> board_;
-  hal::ServoApp<HilBoard<Can>> app_;
+  drive::ServoApp<HilBoard<Can>> app_;
   security::UnlockSession* lock_ = nullptr;
   app::TelemetryService telemetry_{app_.loop()};
   app::ParamStorage* storage_ = nullptr;

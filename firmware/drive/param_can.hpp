@@ -1,5 +1,5 @@
 // The CAN edge of the parameter service (protocol/param_frames.hpp): one request frame in, one
-// response frame out. Used by every drive build - ServoApp::service() on the MCUs and FirmwareNode
+// response frame out (drive layer: above app/ and the HAL's value types). Used by every drive build - ServoApp::service() on the MCUs and FirmwareNode
 // (servo-fw) on Linux - so both answer byte for byte alike. Background context only.
 #pragma once
 
@@ -11,19 +11,19 @@
 #include "protocol/param_frames.hpp"
 #include "security/unlock_service.hpp"
 
-namespace hddservo::hal {
+namespace hddservo::drive {
 
 // A request addressed to this node on 0x600 + node (standard id): a parameter request, or a
 // security request when byte 0 is 0x50..0x53 (security/unlock_service.hpp).
-constexpr bool is_param_request(const CanFrame& f, std::uint8_t node) {
+constexpr bool is_param_request(const hal::CanFrame& f, std::uint8_t node) {
   return !f.extended && f.id == protocol::frame_id(protocol::kParamRequestBase, node);
 }
 
 // The response to a request frame. Every request is answered: a frame that does not decode (FD,
 // wrong length, bad padding, unknown command) gets status `malformed`, with the command echoed if
 // it is a known one and the sequence number.
-inline CanFrame param_response(app::ParamService& service, const CanFrame& request, std::uint8_t node,
-                               std::uint64_t now_ms) {
+inline hal::CanFrame param_response(app::ParamService& service, const hal::CanFrame& request, std::uint8_t node,
+                                    std::uint64_t now_ms) {
   protocol::ParamRequest q;
   protocol::ParamResponse r;
   const auto err =
@@ -38,7 +38,7 @@ inline CanFrame param_response(app::ParamService& service, const CanFrame& reque
                                                                  : protocol::kUnknownCommandResponse,
                                 request.length > 1 ? request.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
   }
-  CanFrame out{};
+  hal::CanFrame out{};
   out.id = protocol::frame_id(protocol::kParamResponseBase, node);
   out.length = protocol::kParamFrameLength;
   protocol::encode(r, out.data.data());
@@ -46,7 +46,7 @@ inline CanFrame param_response(app::ParamService& service, const CanFrame& reque
 }
 
 // An UNLOCK_RESPONSE for this node (0x680 + node).
-constexpr bool is_unlock_response(const CanFrame& f, std::uint8_t node) {
+constexpr bool is_unlock_response(const hal::CanFrame& f, std::uint8_t node) {
   return !f.extended && f.id == protocol::frame_id(security::kUnlockResponseBase, node);
 }
 
@@ -55,8 +55,8 @@ constexpr bool is_unlock_response(const CanFrame& f, std::uint8_t node) {
 // as well. kLockFitted false: no session code at all (an image without a nonce store); every
 // security request is answered "open", as servo-fw --no-write-lock does.
 template <bool kLockFitted>
-CanFrame drive_request_response(app::ParamService& service, security::UnlockSession* lock, const CanFrame& request,
-                                std::uint8_t node, std::uint64_t now_ms) {
+hal::CanFrame drive_request_response(app::ParamService& service, security::UnlockSession* lock,
+                                     const hal::CanFrame& request, std::uint8_t node, std::uint64_t now_ms) {
   security::SecurityOut o;
   const std::uint8_t length = request.fd ? std::uint8_t{0} : request.length;
   if (is_unlock_response(request, node)) {
@@ -74,11 +74,11 @@ CanFrame drive_request_response(app::ParamService& service, security::UnlockSess
   } else {
     return param_response(service, request, node, now_ms);
   }
-  CanFrame out{};
+  hal::CanFrame out{};
   out.id = protocol::frame_id(o.base, node);
   out.length = o.length;
   for (std::uint8_t i = 0; i < o.length; ++i) out.data[i] = o.data[i];
   return out;
 }
 
-}  // namespace hddservo::hal
+}  // namespace hddservo::drive

@@ -1,4 +1,5 @@
-// ServoApp<Board>: where a HAL backend meets ServoLoop. The same class runs on the MCU (interrupt
+// ServoApp<Board>: where a HAL backend meets ServoLoop (the drive layer: above app/ and the HAL
+// concepts of hal/include/hal, below the backends). The same class runs on the MCU (interrupt
 // handlers and the background loop call it) and in the Linux firmware process (the SAMPLE frame's
 // arrival is the sample interrupt; FirmwareNode answers CAN itself, with this class's ParamService).
 //
@@ -29,12 +30,12 @@
 #include "app/telemetry_service.hpp"
 #include "control/signals.hpp"
 #include "hal/interfaces.hpp"
-#include "hal/param_can.hpp"
+#include "drive/param_can.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/telemetry_frames.hpp"
 #include <type_traits>
 
-namespace hddservo::hal {
+namespace hddservo::drive {
 
 // What service() did, for tests and diagnostics (background context only).
 struct ServiceCounters {
@@ -63,7 +64,7 @@ struct NoTelemetry {
 };
 }  // namespace detail
 
-template <Board B>
+template <hal::Board B>
 class ServoApp {
  public:
   static_assert(B::Timer::kPeriod_ns == 1000000000u / control::kSampleRate_Hz,
@@ -73,7 +74,7 @@ class ServoApp {
   explicit ServoApp(B& board, std::uint8_t node = 1) : board_(board), node_(node) {}
 
   void on_sample_interrupt() {
-    const AdcSample sample = board_.adc.read();
+    const hal::AdcSample sample = board_.adc.read();
     // A converter that flags over-range gives a rail code; make sure the loop sees a rail even if
     // the converter's code is off by one, so the fault latches.
     const std::int32_t counts = sample.over_range ? (sample.counts >= 0 ? 32767 : -32768) : sample.counts;
@@ -94,9 +95,9 @@ class ServoApp {
   void service() {
     update_clock();
     report_status();
-    CanFrame rx;
+    hal::CanFrame rx;
     if (response_held_) {
-      if (board_.can.send(held_) == CanSendStatus::queue_full) {
+      if (board_.can.send(held_) == hal::CanSendStatus::queue_full) {
         ++counters_.response_retries;
       } else {
         response_held_ = false;  // the next request on the next pass
@@ -105,11 +106,11 @@ class ServoApp {
       if (kTelemetryFitted && is_param_request(rx, node_) && !rx.fd && rx.length > 0 &&
           protocol::is_telemetry_command(rx.data[0])) {
         answer_telemetry(rx);
-        response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
+        response_held_ = board_.can.send(held_) == hal::CanSendStatus::queue_full;
       } else if (is_param_request(rx, node_) || is_unlock_response(rx, node_)) {
         ++counters_.param_requests;
         held_ = drive_request_response<kWriteLockFitted>(params_, lock_, rx, node_, now_ms_);
-        response_held_ = board_.can.send(held_) == CanSendStatus::queue_full;
+        response_held_ = board_.can.send(held_) == hal::CanSendStatus::queue_full;
       } else {
         ++counters_.other_frames;  // the drive takes no other frames yet
       }
@@ -202,10 +203,10 @@ class ServoApp {
   // Not inlined (here and send_telemetry): their frames are siblings of the parameter path's, not
   // added to service()'s own frame (the M0+ image's 2 KiB stack budget, scripts/check-image).
   // The answer goes into held_ (as a parameter response does).
-  [[gnu::noinline]] void answer_telemetry(const CanFrame& rx) {
+  [[gnu::noinline]] void answer_telemetry(const hal::CanFrame& rx) {
     ++counters_.telemetry_requests;
     const protocol::TelemetryResponse r = telemetry_.handle(rx.data.data(), rx.length);
-    held_ = CanFrame{};
+    held_ = hal::CanFrame{};
     held_.id = protocol::frame_id(protocol::kParamResponseBase, node_);
     held_.length = protocol::kParamFrameLength;
     protocol::encode(r, held_.data.data());
@@ -218,11 +219,11 @@ class ServoApp {
       std::uint32_t base = 0;
       protocol::ValueFrame v;
       if (!telemetry_.next_frame(base, v)) return;
-      CanFrame f;
+      hal::CanFrame f;
       f.id = protocol::frame_id(base, node_);
       f.length = protocol::kTelemetryFrameLength;
       protocol::encode(v, f.data.data());
-      if (board_.can.send(f) != CanSendStatus::ok) {
+      if (board_.can.send(f) != hal::CanSendStatus::ok) {
         ++counters_.telemetry_send_retries;
         return;
       }
@@ -233,7 +234,7 @@ class ServoApp {
 
   template <class Encode>
   void send_status(std::uint32_t base, std::uint8_t length, Encode encode) {
-    CanFrame f;
+    hal::CanFrame f;
     f.id = protocol::frame_id(base, node_);
     f.length = length;
     encode(f.data.data());
@@ -252,7 +253,7 @@ class ServoApp {
   app::ParamService params_{loop_, nullptr};
   security::UnlockSession* lock_ = nullptr;  // none on the MCU images yet (docs/hal.md)
   ServiceCounters counters_{};
-  CanFrame held_{};
+  hal::CanFrame held_{};
   bool response_held_ = false;
   bool heartbeat_sent_ = false;
   std::uint32_t next_heartbeat_ = 0;
@@ -262,4 +263,4 @@ class ServoApp {
   std::uint64_t now_ms_ = 0;
 };
 
-}  // namespace hddservo::hal
+}  // namespace hddservo::drive

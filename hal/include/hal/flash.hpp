@@ -1,5 +1,5 @@
-// The non-volatile storage the parameter store writes to, as a compile-time concept (like the
-// drivers of hal/include/hal/interfaces.hpp): no virtual calls, one backend type per build.
+// The non-volatile storage the parameter store (firmware/persist) writes to, as a compile-time
+// concept like the drivers of interfaces.hpp: no virtual calls, one backend type per build.
 //
 // The rules are the STM32G4/G0 main-flash rules (RM0440 / RM0444, "Flash program and erase
 // operations"), and every backend - the MCU FLASH controller driver, the host's file-backed
@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <string_view>
 
-namespace hddservo::persist {
+namespace hddservo::hal {
 
 inline constexpr std::uint64_t kErasedWord = ~std::uint64_t{0};
 inline constexpr std::uint32_t kWordBytes = 8;
@@ -61,4 +61,4 @@ concept Flash = requires(F& flash, const F& cflash, std::uint32_t page, std::uin
   { cflash.read(offset, out, n) } -> std::same_as<FlashStatus>;  // n double words from offset
 };
 
-}  // namespace hddservo::persist
+}  // namespace hddservo::hal
