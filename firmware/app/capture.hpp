@@ -58,7 +58,7 @@ class CaptureCore {
   // Upload samples [first, first + count): refused unless done and within what was recorded.
   params::ParamStatus begin_upload(std::uint16_t first, std::uint16_t count);
   std::uint32_t upload_frames_left() const { return upload_left_; }
-  bool next_frame(protocol::ValueFrame& f) const;
+  [[nodiscard]] bool next_frame(protocol::ValueFrame& f) const;
   void frame_sent();
 
   // --- sample interrupt ---------------------------------------------------------------------

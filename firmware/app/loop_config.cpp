@@ -68,7 +68,7 @@ bool less(Real a, Real b) {
 }
 
 // The coefficient value * 2^extra_exp2 as a ScaledGain.
-bool to_gain(Real value, int extra_exp2, ScaledGain& out) {
+[[nodiscard]] bool to_gain(Real value, int extra_exp2, ScaledGain& out) {
   if (is_zero(value)) {
     out = ScaledGain{0, 0};
     return true;
@@ -77,7 +77,7 @@ bool to_gain(Real value, int extra_exp2, ScaledGain& out) {
 }
 
 // round(value * 2^frac_bits) as an integer not above limit.
-bool to_integer(Real value, int frac_bits, std::int64_t limit, std::int64_t& out) {
+[[nodiscard]] bool to_integer(Real value, int frac_bits, std::int64_t limit, std::int64_t& out) {
   const int shift = -(value.exp2 + frac_bits);  // integer = mant >> shift
   if (shift <= -31) return false;               // >= 2^62
   std::int64_t v = 0;
@@ -91,7 +91,7 @@ bool to_integer(Real value, int frac_bits, std::int64_t limit, std::int64_t& out
   return true;
 }
 
-bool to_wide_gain(Real value, int extra_exp2, fixed::WideGain& out) {
+[[nodiscard]] bool to_wide_gain(Real value, int extra_exp2, fixed::WideGain& out) {
   ScaledGain g;
   if (!to_gain(value, extra_exp2, g)) return false;
   out = fixed::WideGain::from(g);
@@ -105,7 +105,7 @@ constexpr Real kSqrtLog2e = real_of(1.20112240878644980_dec, 62);
 // the value's format to Q24), offset_i = 2^(shift-1) - c_i mantissa. The step's bounds need
 // shift in [1, 60] and |offset_i| < 2^62 (both always hold within the parameter ranges).
 template <int F, std::size_t N>
-bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixed::Q32<F>, N>& centres,
+[[nodiscard]] bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixed::Q32<F>, N>& centres,
                control::RbfAxis& axis) {
   ScaledGain g;
   if (!to_gain(scale, extra_exp2, g) || g.shift < 1 || g.shift > 60) return false;
@@ -217,7 +217,7 @@ HDDSERVO_PART void derive_rbf(const ParamSet& set, control::RbfConfig& rbf, Chec
 // d = round((1 - a) 2^32), and its inverse 1 / (1 - a) as a mantissa in [2^30, 2^31) and a shift
 // (adaptive_nn.hpp). A leakage below 2^-33 per sample (a time constant of 8.6e9 samples, ten
 // days) rounds d to 2^32: none. False when 1 - a < 2^-33 (d would be 0).
-bool derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
+[[nodiscard]] bool derive_weight_leak(Real a, control::AdaptiveNnConfig& nn) {
   std::int64_t a62 = 0;
   if (!is_zero(a) && !to_integer(a, 62, (std::int64_t{1} << 62) - 1, a62)) return false;
   const std::uint64_t one_minus_a62 = (std::uint64_t{1} << 62) - static_cast<std::uint64_t>(a62);  // in (0, 2^62]

@@ -34,6 +34,6 @@ struct LoopConfig {
 // fills out, in place (no copy of the ~1 KiB config on the stack). On out_of_range out is
 // untouched; on inconsistent its content is unspecified (ServoLoop::stage() derives into the
 // inactive buffer, which is not published on failure). The verdict names the offending parameter.
-params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out);
+[[nodiscard]] params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out);
 
 }  // namespace hddservo::app

@@ -37,9 +37,9 @@ struct [[nodiscard]] StorageLoadReply {
 
 class ParamStorage {
  public:
-  virtual StorageSaveReply save(const params::ParamSet& set) = 0;
+  [[nodiscard]] virtual StorageSaveReply save(const params::ParamSet& set) = 0;
   // The stored set into out (only when loaded(); out is untouched otherwise).
-  virtual StorageLoadReply load(params::ParamSet& out) = 0;
+  [[nodiscard]] virtual StorageLoadReply load(params::ParamSet& out) = 0;
 
  protected:
   ~ParamStorage() = default;
@@ -48,7 +48,7 @@ class ParamStorage {
 // SAVE (the active set) or LOAD (the stored set, staged) on `storage`; the other commands are
 // not this function's. Same gate and answers as documented in protocol/param_frames.hpp.
 template <class S>
-protocol::ParamResponse serve_storage(ParamService& service, S& storage, const protocol::ParamRequest& q, std::uint64_t now_ms) {
+[[nodiscard]] protocol::ParamResponse serve_storage(ParamService& service, S& storage, const protocol::ParamRequest& q, std::uint64_t now_ms) {
   protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag), q.seq,
                             params::ParamStatus::ok, 0, 0};
   if ((r.status = service.authorize(now_ms)) != params::ParamStatus::ok) return r;

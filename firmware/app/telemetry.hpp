@@ -70,7 +70,7 @@ class Telemetry {
 
   // The next frame to send, if any; call frame_sent() once the bus took it (else the same frame
   // comes again). `loop` gives |W_hat| when a group is opened.
-  bool next_frame(protocol::ValueFrame& f, const ServoLoop& loop);
+  [[nodiscard]] bool next_frame(protocol::ValueFrame& f, const ServoLoop& loop);
   void frame_sent();
 
   // --- sample interrupt ---------------------------------------------------------------------
@@ -83,7 +83,7 @@ class Telemetry {
     std::uint32_t epoch = 0;
     std::uint32_t overruns = 0;  // the interrupt's overrun count when it was written
   };
-  bool open_group(const ServoLoop& loop);
+  [[nodiscard]] bool open_group(const ServoLoop& loop);
 
   // config: enabled bit 31, epoch bits 16..23, decimation bits 0..15. Written by the background.
   std::atomic<std::uint32_t> config_{0};

@@ -26,10 +26,10 @@ class TelemetryServiceCore {
 
   // --- background ---------------------------------------------------------------------------
   // A request whose byte 0 is in 0x30..0x3F (protocol::is_telemetry_command); every one is answered.
-  protocol::TelemetryResponse handle(const std::uint8_t* data, std::uint8_t length);
+  [[nodiscard]] protocol::TelemetryResponse handle(const std::uint8_t* data, std::uint8_t length);
   // The next frame to send: telemetry first (it is periodic), then a pending upload. `base` is
   // protocol::kTelemetryBase or kCaptureDataBase. Call frame_sent(base) when the bus took it.
-  bool next_frame(std::uint32_t& base, protocol::ValueFrame& f);
+  [[nodiscard]] bool next_frame(std::uint32_t& base, protocol::ValueFrame& f);
   void frame_sent(std::uint32_t base);
 
   Telemetry& telemetry() { return telemetry_; }

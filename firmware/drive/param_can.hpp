@@ -22,7 +22,7 @@ constexpr bool is_param_request(const hal::CanFrame& f, std::uint8_t node) {
 // The response to a request frame. Every request is answered: a frame that does not decode (FD,
 // wrong length, bad padding, unknown command) gets status `malformed`, with the command echoed if
 // it is a known one and the sequence number.
-inline hal::CanFrame param_response(app::ParamService& service, const hal::CanFrame& request, std::uint8_t node,
+[[nodiscard]] inline hal::CanFrame param_response(app::ParamService& service, const hal::CanFrame& request, std::uint8_t node,
                                     std::uint64_t now_ms) {
   protocol::ParamRequest q;
   protocol::ParamResponse r;
@@ -55,7 +55,7 @@ constexpr bool is_unlock_response(const hal::CanFrame& f, std::uint8_t node) {
 // as well. kLockFitted false: no session code at all (an image without a nonce store); every
 // security request is answered "open", as servo-fw --no-write-lock does.
 template <bool kLockFitted>
-hal::CanFrame drive_request_response(app::ParamService& service, security::UnlockSession* lock,
+[[nodiscard]] hal::CanFrame drive_request_response(app::ParamService& service, security::UnlockSession* lock,
                                      const hal::CanFrame& request, std::uint8_t node, std::uint64_t now_ms) {
   security::SecurityOut o;
   const std::uint8_t length = request.fd ? std::uint8_t{0} : request.length;

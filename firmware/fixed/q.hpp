@@ -314,7 +314,7 @@ struct ScaledGain {
 // Builds the ScaledGain closest to value = num * 2^-exp2 (num >= 0), normalised to a 31-bit
 // mantissa. Returns false (and leaves out untouched) when the coefficient is out of reach
 // (above 2^62 or below 2^-63): the caller rejects the parameter set.
-constexpr bool make_scaled_gain(std::uint64_t num, int exp2, ScaledGain& out) {
+[[nodiscard]] constexpr bool make_scaled_gain(std::uint64_t num, int exp2, ScaledGain& out) {
   if (num == 0) {
     out = ScaledGain{0, 0};
     return true;
@@ -336,7 +336,7 @@ constexpr bool make_scaled_gain(std::uint64_t num, int exp2, ScaledGain& out) {
 }
 
 // Product of two ScaledGains (used at commit time, e.g. T * k * sigma).
-constexpr bool multiply_gains(const ScaledGain& a, const ScaledGain& b, ScaledGain& out) {
+[[nodiscard]] constexpr bool multiply_gains(const ScaledGain& a, const ScaledGain& b, ScaledGain& out) {
   const std::uint64_t p = static_cast<std::uint64_t>(a.mantissa) * static_cast<std::uint64_t>(b.mantissa);
   return make_scaled_gain(p, a.shift + b.shift, out);
 }

@@ -162,17 +162,17 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
 inline constexpr std::size_t kParamCount = kParamTable.size();
 
 // Position of an id in the table, or nullopt. Not for the 10 kHz step (a linear search).
-constexpr std::optional<std::size_t> index_of(ParamId id) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of(ParamId id) {
   for (std::size_t i = 0; i < kParamCount; ++i)
     if (kParamTable[i].id == id) return i;
   return std::nullopt;
 }
-constexpr std::optional<std::size_t> index_of(std::string_view name) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of(std::string_view name) {
   for (std::size_t i = 0; i < kParamCount; ++i)
     if (kParamTable[i].name == name) return i;
   return std::nullopt;
 }
-constexpr std::optional<std::size_t> index_of_raw_id(std::uint16_t raw_id) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of_raw_id(std::uint16_t raw_id) {
   return index_of(static_cast<ParamId>(raw_id));
 }
 
@@ -206,7 +206,7 @@ constexpr ParamSet default_params() {
 }
 
 // Reason codes for a refused parameter access; shared with the CAN protocol's acknowledgements.
-enum class ParamStatus : std::uint8_t {
+enum class [[nodiscard]] ParamStatus : std::uint8_t {
   ok = 0,
   unknown_id = 1,
   out_of_range = 2,

@@ -28,7 +28,7 @@ inline constexpr auto kScenarios = std::to_array<ScenarioInfo>({
     {Scenario::step5, "step5", 2, fixed::q32_raw(5_dec, 24), fixed::q32_raw(100_dec, 16)},
 });
 
-constexpr std::optional<Scenario> scenario_from_name(std::string_view name) {
+[[nodiscard]] constexpr std::optional<Scenario> scenario_from_name(std::string_view name) {
   for (const auto& s : kScenarios)
     if (s.name == name) return s.scenario;
   return std::nullopt;

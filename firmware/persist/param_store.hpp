@@ -28,7 +28,7 @@
 
 namespace hddservo::persist {
 
-struct SlotInfo {
+struct [[nodiscard]] SlotInfo {
   SlotState state = SlotState::empty;
   std::uint32_t generation = 0;  // meaningful when CRC-valid
   params::SetCheck check{};      // inconsistent: why, which parameter
@@ -37,7 +37,7 @@ struct SlotInfo {
   }
 };
 
-struct LoadResult {
+struct [[nodiscard]] LoadResult {
   LoadStatus status = LoadStatus::defaults_no_valid_slot;
   std::uint32_t generation = 0;  // of the loaded slot; 0 with defaults
   params::ParamSet set = params::default_params();
@@ -52,7 +52,7 @@ struct LoadResult {
   }
 };
 
-struct SaveResult {
+struct [[nodiscard]] SaveResult {
   SaveStatus status = SaveStatus::ok;
   hal::FlashStatus flash = hal::FlashStatus::ok;
   params::SetCheck check{};      // refused: why, which parameter
@@ -200,7 +200,7 @@ class ParamStore {
   SaveResult defaults() { return save(params::default_params()); }
 
   // The validation a set passes before it is saved or offered as loaded: the ranges, then V.
-  params::SetCheck validate(const params::ParamSet& set) {
+  [[nodiscard]] params::SetCheck validate(const params::ParamSet& set) {
     const params::SetCheck ranges = params::check_ranges(set);
     if (!ranges.ok()) return ranges;
     return validator_(set);

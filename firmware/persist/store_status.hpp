@@ -42,7 +42,7 @@ constexpr std::string_view to_string(SlotState s) {
   return "?";
 }
 
-enum class LoadStatus : std::uint8_t {
+enum class [[nodiscard]] LoadStatus : std::uint8_t {
   loaded_slot_a = 0,
   loaded_slot_b = 1,
   defaults_no_valid_slot = 2,  // both slots empty or corrupt: first boot, or flash damaged
@@ -65,7 +65,7 @@ constexpr std::string_view to_string(LoadStatus s) {
   return "?";
 }
 
-enum class SaveStatus : std::uint8_t {
+enum class [[nodiscard]] SaveStatus : std::uint8_t {
   ok = 0,
   refused = 1,        // the set fails validation (SaveResult::check says why); flash untouched
   bad_layout = 2,     // the slots do not fit the flash or overlap; flash untouched

@@ -32,7 +32,7 @@ inline constexpr std::uint32_t kFunctionMask = 0x780;
 constexpr std::uint32_t frame_id(std::uint32_t base, std::uint8_t node) { return base + node; }
 constexpr bool valid_node(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
 
-enum class DecodeError : std::uint8_t { none = 0, wrong_length = 1, bad_value = 2 };
+enum class [[nodiscard]] DecodeError : std::uint8_t { none = 0, wrong_length = 1, bad_value = 2 };
 
 // --- SAMPLE -----------------------------------------------------------------------------------
 enum SampleFlags : std::uint8_t {

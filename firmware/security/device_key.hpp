@@ -25,7 +25,7 @@ struct DeviceKey {
   // Deliberately no operator==: compare keys (if ever) with ct_equal.
 };
 
-constexpr std::optional<std::uint8_t> hex_digit(char c) {
+[[nodiscard]] constexpr std::optional<std::uint8_t> hex_digit(char c) {
   if (c >= '0' && c <= '9') return static_cast<std::uint8_t>(c - '0');
   if (c >= 'a' && c <= 'f') return static_cast<std::uint8_t>(c - 'a' + 10);
   if (c >= 'A' && c <= 'F') return static_cast<std::uint8_t>(c - 'A' + 10);
@@ -33,7 +33,7 @@ constexpr std::optional<std::uint8_t> hex_digit(char c) {
 }
 
 // Exactly 32 hex digits (either case), byte 0 first; nothing else, not even whitespace.
-constexpr std::optional<DeviceKey> parse_key_hex(std::string_view hex) {
+[[nodiscard]] constexpr std::optional<DeviceKey> parse_key_hex(std::string_view hex) {
   if (hex.size() != 2 * kDeviceKeyBytes) return std::nullopt;
   DeviceKey key{};
   for (std::size_t i = 0; i < kDeviceKeyBytes; ++i) {

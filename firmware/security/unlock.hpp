@@ -83,9 +83,9 @@ constexpr Tag unlock_response(const DeviceKey& key, const Challenge& challenge, 
 class NonceEpochStore {
  public:
   // The last stored epoch (0 when nothing was ever stored). false: storage unreadable.
-  virtual bool load(std::uint32_t& epoch) = 0;
+  [[nodiscard]] virtual bool load(std::uint32_t& epoch) = 0;
   // true only once the value is durable (it will be what load() returns after a reset).
-  virtual bool store(std::uint32_t epoch) = 0;
+  [[nodiscard]] virtual bool store(std::uint32_t epoch) = 0;
 
  protected:
   ~NonceEpochStore() = default;
@@ -113,7 +113,7 @@ struct UnlockConfig {
 };
 
 // Outcome of a challenge request or a response; docs/security.md lists the wire codes.
-enum class UnlockResult : std::uint8_t {
+enum class [[nodiscard]] UnlockResult : std::uint8_t {
   ok = 0,
   not_ready = 1,          // begin() not called or failed: the epoch counter is not persisted
   backing_off = 2,        // too many failures: no challenge until retry_after_ms() is 0
@@ -139,7 +139,7 @@ constexpr params::ParamStatus to_param_status(UnlockResult r) {
   return params::ParamStatus::locked;
 }
 
-struct ChallengeReply {
+struct [[nodiscard]] ChallengeReply {
   UnlockResult result = UnlockResult::not_ready;
   Challenge challenge{};  // valid only when result == ok
 };
@@ -154,7 +154,7 @@ class UnlockSession {
   // Once per boot, before the first challenge: reads the epoch, writes epoch + 1 and uses it.
   // boot_entropy (a hardware RNG, getrandom) is mixed into the challenge key; 0 when there is
   // none. false: storage failed; the session then refuses challenges (the drive stays locked).
-  bool begin(NonceEpochStore& store, std::uint64_t boot_entropy = 0);
+  [[nodiscard]] bool begin(NonceEpochStore& store, std::uint64_t boot_entropy = 0);
 
   // A new challenge, replacing any outstanding one. Refused while backing off.
   ChallengeReply request_challenge(std::uint64_t now_ms, std::uint8_t purpose);

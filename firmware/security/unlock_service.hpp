@@ -46,7 +46,7 @@ constexpr std::string_view to_string(UnlockResult r) {
 // unlock_left_100ms of an ACK from a drive without a write lock.
 inline constexpr std::uint16_t kNoWriteLock = 0xFFFF;
 
-struct SecurityOut {
+struct [[nodiscard]] SecurityOut {
   std::uint32_t base = kSecurityAckBase;  // kSecurityAckBase or kChallengeBase; + node = the id
   std::uint8_t length = kSecurityAckLength;
   std::uint8_t data[8]{};
@@ -64,7 +64,7 @@ inline SecurityAck open_ack(SecurityCommand c) {
 
 // A request on 0x600 + node whose byte 0 is a security command, decoded; false (and the ACK to
 // send in `malformed`) if it does not decode.
-inline bool decode_security_request(const std::uint8_t* in, std::uint8_t length, SecurityRequest& q, SecurityOut& malformed) {
+[[nodiscard]] inline bool decode_security_request(const std::uint8_t* in, std::uint8_t length, SecurityRequest& q, SecurityOut& malformed) {
   if (decode(in, length, q) == protocol::DecodeError::none) return true;
   const auto echo = length >= 1 && valid_security_command(in[0]) ? static_cast<SecurityCommand>(in[0])
                                                                  : SecurityCommand::status;

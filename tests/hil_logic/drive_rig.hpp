@@ -75,7 +75,7 @@ struct LockRig {
 
   // Delivers f to the firmware, returns everything it sent back (COMMANDs included).
   std::vector<hal::CanFrame> deliver(const hal::CanFrame& f) {
-    bus.plant.send(f);
+    EXPECT_EQ(bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (bus.firmware.receive(in)) fw->on_frame(in, now_ns);
     std::vector<hal::CanFrame> out;

@@ -145,7 +145,7 @@ TEST(HilNodes, AGainChangedOverCanMidRunLandsOnASampleBoundary) {
     hal::CanFrame f{};
     f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
     f.length = protocol::encode(q, f.data.data());
-    rig.bus.plant.send(f);
+    EXPECT_EQ(rig.bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (rig.bus.firmware.receive(in)) rig.fw->on_frame(in, t);
     protocol::ParamResponse r{};

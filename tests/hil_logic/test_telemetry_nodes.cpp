@@ -73,7 +73,7 @@ struct TelemetryRig {
     hal::CanFrame f{};
     f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
     f.length = protocol::encode(q, f.data.data());
-    bus.plant.send(f);
+    EXPECT_EQ(bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (bus.firmware.receive(in)) fw->on_frame(in, 0);
     responses.clear();
@@ -238,7 +238,7 @@ TEST(Telemetry, BadRequestsAreRefusedNamingWhatAndChangeNothing) {
     hal::CanFrame f{};
     f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
     for (auto b : bytes) f.data[f.length++] = b;
-    rig.bus.plant.send(f);
+    EXPECT_EQ(rig.bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (rig.bus.firmware.receive(in)) rig.fw->on_frame(in, 0);
     rig.responses.clear();

@@ -213,7 +213,7 @@ TEST(WriteLockOverCan, WithoutALockEveryRequestIsAnsweredOpen) {
     f.id = protocol::frame_id(security::kSecurityRequestBase, kNode);
     f.length = static_cast<std::uint8_t>(bytes.size());
     std::copy(bytes.begin(), bytes.end(), f.data.begin());
-    bus.plant.send(f);
+    EXPECT_EQ(bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (bus.firmware.receive(in)) fw.on_frame(in, 0);
     SecurityAck a{};

@@ -222,7 +222,7 @@ TEST(CandumpLog, RecordsOfEveryKindRoundTrip) {
 TEST(CandumpLog, FlushAndCloseAreExplicitToo) {
   const auto path = temp_path("flush.log");
   sc::CandumpLog log(path.string());
-  log.write(1'000'000'000, "vcan0", make(0x1, false, false, false, {1}));
+  EXPECT_TRUE(log.write(1'000'000'000, "vcan0", make(0x1, false, false, false, {1})));
   EXPECT_GT(log.buffered_bytes(), 0u);
   EXPECT_EQ(log.syscalls(), 0u);  // nothing written yet
   log.flush();
@@ -250,12 +250,12 @@ TEST(CandumpLog, Log2ascAcceptsIt) {
   const auto log_path = temp_path("l2a.log"), asc_path = temp_path("l2a.asc");
   {
     sc::CandumpLog log(log_path.string());
-    log.write(1'700'000'000'000'000'000, "vcan0", make(0x101, false, false, false, {1, 2, 3, 4, 5, 6, 7, 8}));
-    log.write(1'700'000'000'000'100'000, "vcan0", make(0x1ABCDE0, true, false, false, {0xEE}));
+    EXPECT_TRUE(log.write(1'700'000'000'000'000'000, "vcan0", make(0x101, false, false, false, {1, 2, 3, 4, 5, 6, 7, 8})));
+    EXPECT_TRUE(log.write(1'700'000'000'000'100'000, "vcan0", make(0x1ABCDE0, true, false, false, {0xEE})));
     CanFrame fd = make(0x181, false, true, true, {});
     fd.length = 12;
     for (int i = 0; i < 12; ++i) fd.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0xA0 + i);
-    log.write(1'700'000'000'000'200'000, "vcan0", fd);
+    EXPECT_TRUE(log.write(1'700'000'000'000'200'000, "vcan0", fd));
   }
   const std::string cmd = "/usr/bin/log2asc -I " + log_path.string() + " -O " + asc_path.string() + " vcan0 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;

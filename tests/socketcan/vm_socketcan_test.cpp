@@ -401,7 +401,10 @@ int write_log(const char* path, int n) {
       default: f = frame(static_cast<std::uint32_t>(0x1F000000 + i), fd_len[i % 7], true, true, true); break;
     }
     for (std::uint8_t b = 0; b < f.length; ++b) f.data[b] = static_cast<std::uint8_t>(i + b * 31);
-    log.write(1'700'000'000'000'000'000 + static_cast<std::int64_t>(i) * 100'000, kIf, f);
+    if (!log.write(1'700'000'000'000'000'000 + static_cast<std::int64_t>(i) * 100'000, kIf, f)) {
+      std::fprintf(stderr, "write_log: frame %d refused by the log\n", i);
+      return 1;
+    }
   }
   log.close();
   return 0;
@@ -455,9 +458,14 @@ int measure() {
   sc::CandumpLog log(path);
   const auto t0 = sc::MonotonicClock::now_ns();
   const CanFrame f = frame(0x101, 8);
-  for (int i = 0; i < 100000; ++i) log.write(1'700'000'000'000'000'000 + i * 100'000LL, kIf, f);
+  int refused = 0;
+  for (int i = 0; i < 100000; ++i) refused += !log.write(1'700'000'000'000'000'000 + i * 100'000LL, kIf, f);
   const auto t1 = sc::MonotonicClock::now_ns();
   log.close();
+  if (refused != 0) {
+    std::fprintf(stderr, "measure: %d frames refused by the log\n", refused);
+    return 1;
+  }
   std::printf("measure: CandumpLog 100000 classic lines: %.0f ns/line, %llu write(2) calls\n",
               static_cast<double>(t1 - t0) / 1e5, static_cast<unsigned long long>(log.syscalls()));
   return 0;

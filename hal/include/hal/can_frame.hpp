@@ -30,7 +30,7 @@ constexpr std::uint8_t fd_padded_length(std::uint8_t n) {
 
 enum class CanErrorState : std::uint8_t { active = 0, warning = 1, passive = 2, bus_off = 3 };
 
-enum class CanSendStatus : std::uint8_t { ok = 0, queue_full = 1, bus_off = 2, invalid_frame = 3 };
+enum class [[nodiscard]] CanSendStatus : std::uint8_t { ok = 0, queue_full = 1, bus_off = 2, invalid_frame = 3 };
 
 // Counters a controller keeps; a full RX queue is counted, never silently overwritten.
 struct CanCounters {

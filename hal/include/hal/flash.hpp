@@ -29,7 +29,7 @@ namespace hddservo::hal {
 inline constexpr std::uint64_t kErasedWord = ~std::uint64_t{0};
 inline constexpr std::uint32_t kWordBytes = 8;
 
-enum class FlashStatus : std::uint8_t {
+enum class [[nodiscard]] FlashStatus : std::uint8_t {
   ok = 0,
   out_of_range = 1,    // page or offset + length outside the region
   unaligned = 2,       // offset not a multiple of 8 (PGAERR on the part)

@@ -43,7 +43,7 @@ std::size_t read(int handle, void* data, std::size_t size);
 // Length of an open file in bytes, or -1.
 long flen(int handle);
 // Command line (QEMU: from -semihosting-config ...,arg=...,arg=...). Returns false if none.
-bool get_cmdline(char* buffer, std::size_t size);
+[[nodiscard]] bool get_cmdline(char* buffer, std::size_t size);
 // Ends the program with an exit status (SYS_EXIT_EXTENDED, so any status passes through;
 // plain SYS_EXIT only distinguishes success from failure).
 [[noreturn]] void exit(int status);

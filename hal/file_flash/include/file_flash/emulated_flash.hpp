@@ -98,7 +98,7 @@ class EmulatedFlash {
 
  private:
   EmulatedFlash() = default;
-  bool begin_step();  // false: this step is the cut one (or power is off)
+  [[nodiscard]] bool begin_step();  // false: this step is the cut one (or power is off)
   std::uint64_t next_random();
   std::uint64_t get_word(std::size_t w) const;
   void put_word(std::size_t w, std::uint64_t v);

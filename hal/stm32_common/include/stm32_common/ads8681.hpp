@@ -106,7 +106,7 @@ class Ads8681 {
   std::uint32_t faults() const { return faults_; }
 
  private:
-  bool wait_conversion() const {
+  [[nodiscard]] bool wait_conversion() const {
     for (std::uint32_t i = 0; i < kConversionPolls; ++i) {
       if (static_cast<std::uint32_t>(c_.timer->CNT) >= c_.conversion_ticks) return true;
     }

@@ -65,7 +65,7 @@ class BasicSampleTimer {
 
   // In the interrupt handler: true (and the flag cleared) if this was the update event. SR is
   // rc_w0: writing 0 to UIF clears it, the other bits are not touched by writing 1.
-  bool acknowledge() {
+  [[nodiscard]] bool acknowledge() {
     if ((regs_->SR & tim::kSrUif) == 0u) return false;
     regs_->SR = ~tim::kSrUif;
     return true;

@@ -91,7 +91,7 @@ struct ServoBoard {
   // Clocks of the peripherals, pins, converters (amplifier off, zero code), the CONVST DMA
   // trigger, FDCAN, the sample timer (stopped) and the interrupt priorities. False if FDCAN did not
   // answer the INIT handshake.
-  bool init() {
+  [[nodiscard]] bool init() {
     Chip::enable_peripheral_clocks();
     for (const Pin& p : {Chip::kAdcSck, Chip::kAdcMiso, Chip::kAdcMosi, Chip::kDacSck, Chip::kDacMiso, Chip::kDacMosi,
                          Chip::kCanRx, Chip::kCanTx}) {

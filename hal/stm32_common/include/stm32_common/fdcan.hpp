@@ -156,7 +156,7 @@ class Fdcan {
 
   // Configures bit timing, an accept-all filter, RX FIFO 0 blocking, TX FIFO, the message-lost
   // interrupt on line 0, and joins the bus. False if the INIT handshake timed out.
-  bool init() {
+  [[nodiscard]] bool init() {
     if (!enter_config()) return false;
     if (c_.clock_divider != nullptr) c_.clock_divider->CKDIV = 0u;
     c_.regs->CCCR = fdcan::kCccrInit | fdcan::kCccrCce | (c_.fd ? (fdcan::kCccrFdoe | fdcan::kCccrBrse) : 0u);
@@ -200,7 +200,7 @@ class Fdcan {
     return hal::CanSendStatus::ok;
   }
 
-  bool receive(hal::CanFrame& out) {
+  [[nodiscard]] bool receive(hal::CanFrame& out) {
     if ((c_.regs->CCCR & fdcan::kCccrInit) != 0u && (c_.regs->PSR & fdcan::kPsrBo) != 0u) {
       reg_clear(c_.regs->CCCR, fdcan::kCccrInit);  // bus-off recovery
     }
@@ -225,7 +225,7 @@ class Fdcan {
   // Replaces the acceptance filters (classic id/mask, matches into FIFO 0, everything else
   // rejected). Zero filters: nothing is received. False if there are more than 28 standard or 8
   // extended filters (nothing changed then) or the INIT handshake failed.
-  bool set_filters(const hal::CanFilter* filters, std::size_t count) {
+  [[nodiscard]] bool set_filters(const hal::CanFilter* filters, std::size_t count) {
     std::uint32_t n_std = 0, n_ext = 0;
     for (std::size_t i = 0; i < count; ++i) {
       if (filters[i].extended) {
@@ -275,13 +275,13 @@ class Fdcan {
   }
 
  private:
-  bool enter_config() {
+  [[nodiscard]] bool enter_config() {
     reg_set(c_.regs->CCCR, fdcan::kCccrInit);
     if (!wait_bits(c_.regs->CCCR, fdcan::kCccrInit, fdcan::kCccrInit, fdcan::kConfigPolls)) return false;
     reg_set(c_.regs->CCCR, fdcan::kCccrCce);
     return true;
   }
-  bool leave_config() {
+  [[nodiscard]] bool leave_config() {
     reg_clear(c_.regs->CCCR, fdcan::kCccrInit);  // CCE is cleared by the hardware with INIT
     return wait_bits(c_.regs->CCCR, fdcan::kCccrInit, 0u, fdcan::kConfigPolls);
   }

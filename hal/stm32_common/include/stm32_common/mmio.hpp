@@ -26,7 +26,7 @@ inline void reg_clear(R& reg, std::uint32_t bits) {
 // Bounded poll: true once (reg & mask) == want, false after max_polls reads. Nothing on the
 // sample path or in the safe state waits without a bound.
 template <class R>
-inline bool wait_bits(const R& reg, std::uint32_t mask, std::uint32_t want, std::uint32_t max_polls) {
+[[nodiscard]] inline bool wait_bits(const R& reg, std::uint32_t mask, std::uint32_t want, std::uint32_t max_polls) {
   for (std::uint32_t i = 0; i < max_polls; ++i) {
     if ((static_cast<std::uint32_t>(reg) & mask) == want) return true;
   }

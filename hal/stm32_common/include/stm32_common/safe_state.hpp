@@ -7,7 +7,8 @@
 //   2. the DAC's SPI re-initialised from constants (any frame the interrupted code had in flight
 //      is ended by CS high first), then the zero (mid-scale) code written: when the amplifier is
 //      re-enabled after a reset it starts from zero current
-// Every wait is bounded. The caller masks interrupts first (mask_interrupts()): the sample
+// Every wait is bounded, and a wait that times out is passed over (step 1 has already cut the
+// current; the fault path has no one to report to). The caller masks interrupts first (mask_interrupts()): the sample
 // interrupt must not run again and write the DAC behind this sequence.
 #pragma once
 

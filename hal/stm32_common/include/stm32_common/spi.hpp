@@ -55,7 +55,7 @@ inline bool spi_transfer16(Spi* s, std::uint16_t tx, std::uint16_t& rx) {
 
 // Waits until the last frame has left the shift register (BSY clear).
 template <class Spi>
-inline bool spi_wait_idle(Spi* s) {
+[[nodiscard]] inline bool spi_wait_idle(Spi* s) {
   return wait_bits(s->SR, spi::kSrBsy, 0u, kSpiFramePolls);
 }
 

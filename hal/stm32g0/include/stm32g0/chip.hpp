@@ -104,7 +104,7 @@ struct G0B1 {
   static constexpr stm32::FdcanTiming kCanTiming =
       stm32::fdcan_timing(kFdcanKernel_Hz, kCanNominal_bps, kCanData_bps, kCanSamplePoint_permille);
 
-  static bool clock_init();
+  [[nodiscard]] static bool clock_init();
   static void enable_peripheral_clocks();
 };
 

@@ -122,7 +122,7 @@ struct G474 {
       stm32::fdcan_timing(kFdcanKernel_Hz, kCanNominal_bps, kCanData_bps, kCanSamplePoint_permille);
 
   // chip.cpp (target only)
-  static bool clock_init();  // HSE + PLL -> 170 MHz; false if HSE or PLL did not lock (HSI16 kept)
+  [[nodiscard]] static bool clock_init();  // HSE + PLL -> 170 MHz; false if HSE or PLL did not lock (HSI16 kept)
   static void enable_peripheral_clocks();
 };
 

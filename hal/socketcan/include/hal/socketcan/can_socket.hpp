@@ -123,20 +123,20 @@ class CanSocket {
   CanSendStatus send(const CanFrame& frame);
   // Non-blocking: the next data frame sent by another socket, false when none is queued. Error
   // frames are decoded on the way; own-frame confirmations are counted and skipped.
-  bool receive(CanFrame& out);
+  [[nodiscard]] bool receive(CanFrame& out);
   // Replaces the acceptance filters (CAN_RAW_FILTER). count 0: no data frame passes (SocketCAN's
   // meaning); accept_all() undoes it. False when the kernel refused (errno in stats()).
-  bool set_filters(const CanFilter* filters, std::size_t count);
+  [[nodiscard]] bool set_filters(const CanFilter* filters, std::size_t count);
   CanErrorState error_state() const { return errors_.state; }
   CanCounters counters() const { return counters_; }
 
   // --- beyond the concept ---
   // As receive(), and also returns own-frame confirmations (info.tx_confirmation set).
-  bool receive(CanFrame& out, RxInfo& info);
+  [[nodiscard]] bool receive(CanFrame& out, RxInfo& info);
   // Waits up to `timeout` (ppoll) for a frame; false on timeout. nanoseconds::max(): no limit.
-  bool receive_wait(CanFrame& out, std::chrono::nanoseconds timeout);
-  bool receive_wait(CanFrame& out, RxInfo& info, std::chrono::nanoseconds timeout);
-  bool accept_all();
+  [[nodiscard]] bool receive_wait(CanFrame& out, std::chrono::nanoseconds timeout);
+  [[nodiscard]] bool receive_wait(CanFrame& out, RxInfo& info, std::chrono::nanoseconds timeout);
+  [[nodiscard]] bool accept_all();
 
   int fd() const { return fd_; }  // readable (POLLIN/EPOLLIN) when receive() may have something
   const std::string& interface_name() const { return interface_; }
@@ -150,7 +150,7 @@ class CanSocket {
  private:
   enum class Rx { frame, confirmation, none };
   Rx read_one(CanFrame& out, RxInfo& info);
-  bool wait_readable(std::chrono::steady_clock::time_point deadline, bool forever);
+  [[nodiscard]] bool wait_readable(std::chrono::steady_clock::time_point deadline, bool forever);
   void fail(int err);
 
   int fd_ = -1;

@@ -56,7 +56,7 @@ std::string format_candump_line(const LogRecord& record);  // convenience, alloc
 
 // Parses one line (without or with trailing '\n'). On failure returns false and sets `error`
 // (without a line number); on success fills `record`.
-bool parse_candump_line(std::string_view line, LogRecord& record, std::string& error);
+[[nodiscard]] bool parse_candump_line(std::string_view line, LogRecord& record, std::string& error);
 
 // A malformed line: what() is "<source>:<line>: <reason>: '<line text>'".
 class CandumpParseError : public std::runtime_error {
@@ -84,8 +84,8 @@ class CandumpLog {
 
   // Appends one frame. False (and nothing written) for a record format_candump_line refuses.
   // Throws SocketCanError only when a full buffer cannot be written out.
-  bool write(std::int64_t timestamp_ns, std::string_view interface, const CanFrame& frame);
-  bool write(const LogRecord& record);
+  [[nodiscard]] bool write(std::int64_t timestamp_ns, std::string_view interface, const CanFrame& frame);
+  [[nodiscard]] bool write(const LogRecord& record);
   void flush();  // write(2)s the buffer; throws SocketCanError
   void close();  // flush + close; throws SocketCanError; idempotent
 
@@ -111,7 +111,7 @@ class CandumpLog {
 class CandumpLogReader {
  public:
   explicit CandumpLogReader(std::istream& in, std::string source = "<stream>");
-  bool next(LogRecord& record);  // false at end of input
+  [[nodiscard]] bool next(LogRecord& record);  // false at end of input
   std::size_t line_number() const { return line_; }
 
  private:
