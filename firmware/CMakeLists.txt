@@ -8,7 +8,10 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HDDSERVO_LAYERS
 file(STRINGS ${HDDSERVO_LAYERS_FILE} layer_lines REGEX "^[a-z]")
 
 set(core_modules "")
+set(module_dirs "")
 foreach(line IN LISTS layer_lines)
+  string(REGEX REPLACE "#.*$" "" line "${line}")  # the same reading as scripts/check-layering's
+  string(REPLACE "\t" " " line "${line}")
   if(NOT line MATCHES "^([a-z0-9_]+) +([^ ]+) +([^ ]+) *:(.*)$")
     message(FATAL_ERROR "layers.txt: cannot read the line '${line}' (module folder prefix : modules)")
   endif()
@@ -22,6 +25,7 @@ foreach(line IN LISTS layer_lines)
   if(NOT IS_DIRECTORY ${dir})
     message(FATAL_ERROR "layers.txt: module ${module}: no folder ${folder}")
   endif()
+  list(APPEND module_dirs ${dir})
   separate_arguments(deps)
   list(TRANSFORM deps PREPEND hddservo_)
 
@@ -50,6 +54,15 @@ foreach(line IN LISTS layer_lines)
     target_link_libraries(${target} ${scope} ${deps})
   endif()
   list(APPEND core_modules ${target})
+endforeach()
+
+# Every folder of firmware/ is a module of the rules (else its sources would be built by nothing).
+file(GLOB firmware_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS firmware_dirs)
+  get_filename_component(name ${dir} NAME)
+  if(IS_DIRECTORY ${dir} AND NOT dir IN_LIST module_dirs)
+    message(FATAL_ERROR "firmware/${name}: not a module of layers.txt (add a line: ${name} firmware/${name} ${name}/ : <modules it uses>)")
+  endif()
 endforeach()
 
 add_library(hddservo_core INTERFACE)
