@@ -1,7 +1,7 @@
 // Cyclic telemetry (docs/telemetry.md): every Nth sample's signals, as TELEMETRY frames
 // (protocol/telemetry_frames.hpp) with a frame sequence counter.
 //
-// Split between the two contexts of a drive (hal/servo_app.hpp):
+// Split between the two contexts of a drive (drive/servo_app.hpp):
 //  - sample interrupt, right after ServoLoop::step: telemetry_sample() forms the sample's words
 //    (ten loads and shifts), Telemetry::on_sample() appends every Nth one to a small ring. Fixed
 //    cost, no packing, no CAN.
@@ -70,7 +70,7 @@ class Telemetry {
 
   // The next frame to send, if any; call frame_sent() once the bus took it (else the same frame
   // comes again). `loop` gives |W_hat| when a group is opened.
-  bool next_frame(protocol::ValueFrame& f, const ServoLoop& loop);
+  [[nodiscard]] bool next_frame(protocol::ValueFrame& f, const ServoLoop& loop);
   void frame_sent();
 
   // --- sample interrupt ---------------------------------------------------------------------
@@ -83,7 +83,7 @@ class Telemetry {
     std::uint32_t epoch = 0;
     std::uint32_t overruns = 0;  // the interrupt's overrun count when it was written
   };
-  bool open_group(const ServoLoop& loop);
+  [[nodiscard]] bool open_group(const ServoLoop& loop);
 
   // config: enabled bit 31, epoch bits 16..23, decimation bits 0..15. Written by the background.
   std::atomic<std::uint32_t> config_{0};

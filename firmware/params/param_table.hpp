@@ -162,17 +162,17 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
 inline constexpr std::size_t kParamCount = kParamTable.size();
 
 // Position of an id in the table, or nullopt. Not for the 10 kHz step (a linear search).
-constexpr std::optional<std::size_t> index_of(ParamId id) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of(ParamId id) {
   for (std::size_t i = 0; i < kParamCount; ++i)
     if (kParamTable[i].id == id) return i;
   return std::nullopt;
 }
-constexpr std::optional<std::size_t> index_of(std::string_view name) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of(std::string_view name) {
   for (std::size_t i = 0; i < kParamCount; ++i)
     if (kParamTable[i].name == name) return i;
   return std::nullopt;
 }
-constexpr std::optional<std::size_t> index_of_raw_id(std::uint16_t raw_id) {
+[[nodiscard]] constexpr std::optional<std::size_t> index_of_raw_id(std::uint16_t raw_id) {
   return index_of(static_cast<ParamId>(raw_id));
 }
 
@@ -206,7 +206,7 @@ constexpr ParamSet default_params() {
 }
 
 // Reason codes for a refused parameter access; shared with the CAN protocol's acknowledgements.
-enum class ParamStatus : std::uint8_t {
+enum class [[nodiscard]] ParamStatus : std::uint8_t {
   ok = 0,
   unknown_id = 1,
   out_of_range = 2,
@@ -237,15 +237,19 @@ constexpr ParamStatus check_range(std::size_t index, std::int32_t raw) {
   return (raw < info.min_raw || raw > info.max_raw) ? ParamStatus::out_of_range : ParamStatus::ok;
 }
 
-// Every value in range; the first offending index is reported through bad_index.
-constexpr ParamStatus check_ranges(const ParamSet& set, std::size_t& bad_index) {
+// The verdict on a whole parameter set: ok, or why not and the first parameter at fault.
+struct [[nodiscard]] SetCheck {
+  ParamStatus status = ParamStatus::ok;
+  std::size_t bad_index = 0;  // table index; meaningful when status is not ok
+  constexpr bool ok() const { return status == ParamStatus::ok; }
+};
+
+// Every value in range (out_of_range and the first offending index otherwise).
+constexpr SetCheck check_ranges(const ParamSet& set) {
   for (std::size_t i = 0; i < kParamCount; ++i) {
-    if (check_range(i, set.raw[i]) != ParamStatus::ok) {
-      bad_index = i;
-      return ParamStatus::out_of_range;
-    }
+    if (check_range(i, set.raw[i]) != ParamStatus::ok) return SetCheck{ParamStatus::out_of_range, i};
   }
-  return ParamStatus::ok;
+  return SetCheck{};
 }
 
 }  // namespace hddservo::params

@@ -131,11 +131,11 @@ int run(const Options& o) {
   if (lock) fw->set_write_lock(lock->session.get());
   if (storage) {
     fw->set_storage(storage->adapter.get());
-    fw->param_service().set_boot_info(static_cast<std::uint8_t>(storage->boot.status), storage->boot.generation);
+    fw->param_service().set_boot_info(storage->boot.status, storage->boot.generation);
   }
-  std::size_t bad = 0;
-  if (const auto st = fw->loop().stage(set, bad); st != params::ParamStatus::ok)
-    throw std::invalid_argument(fmt::format("parameter {}: {}", params::kParamTable[bad].name, params::to_string(st)));
+  if (const params::SetCheck st = fw->loop().stage(set); !st.ok())
+    throw std::invalid_argument(
+        fmt::format("parameter {}: {}", params::kParamTable[st.bad_index].name, params::to_string(st.status)));
   fmt::print(stderr, "servo-fw: node {} on {}, controller {}, waiting for SAMPLE frames\n", o.node, o.bus, set.get<params::ParamId::controller>());
 
   const RunResult r = serve(o, *can, *fw, set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>());

@@ -6,12 +6,12 @@
 
 #include "file_flash/emulated_flash.hpp"
 #include "options.hpp"
-#include "persist/store_adapter.hpp"
+#include "app/store_adapter.hpp"
 
 namespace servo_fw {
 
 struct Storage {
-  using Adapter = hddservo::persist::StoreAdapter<hddservo::hal::EmulatedFlash>;
+  using Adapter = hddservo::app::StoreAdapter<hddservo::hal::EmulatedFlash>;
   std::unique_ptr<hddservo::hal::EmulatedFlash> flash;
   std::unique_ptr<Adapter> adapter;
   hddservo::persist::LoadResult boot;

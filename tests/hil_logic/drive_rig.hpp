@@ -58,8 +58,7 @@ struct LockRig {
     return set;
   }
   explicit LockRig(const params::ParamSet& set = pid_sine()) {
-    std::size_t bad = 0;
-    EXPECT_EQ(fw->loop().stage(set, bad), ParamStatus::ok);
+    EXPECT_EQ(fw->loop().stage(set).status, ParamStatus::ok);
     EXPECT_TRUE(session.begin(epochs, 0));
     fw->set_write_lock(&session);
     run_samples(10);
@@ -67,7 +66,7 @@ struct LockRig {
 
   // Delivers f to the firmware, returns everything it sent back (COMMANDs included).
   std::vector<hal::CanFrame> deliver(const hal::CanFrame& f) {
-    bus.plant.send(f);
+    EXPECT_EQ(bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (bus.firmware.receive(in)) fw->on_frame(in, now_ns);
     std::vector<hal::CanFrame> out;

@@ -36,8 +36,7 @@ struct TelemetryRig {
     auto set = params::default_params();
     params::apply_scenario(set, scenario);
     set.set<params::ParamId::controller>(controller);
-    std::size_t bad = 0;
-    EXPECT_EQ(fw->loop().stage(set, bad), params::ParamStatus::ok);
+    EXPECT_EQ(fw->loop().stage(set).status, params::ParamStatus::ok);
   }
   // Frames the firmware sent, sorted to the plant and to the host.
   void deliver() {
@@ -74,7 +73,7 @@ struct TelemetryRig {
     hal::CanFrame f{};
     f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
     f.length = protocol::encode(q, f.data.data());
-    bus.plant.send(f);
+    EXPECT_EQ(bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (bus.firmware.receive(in)) fw->on_frame(in, 0);
     responses.clear();
@@ -239,7 +238,7 @@ TEST(Telemetry, BadRequestsAreRefusedNamingWhatAndChangeNothing) {
     hal::CanFrame f{};
     f.id = protocol::frame_id(protocol::kParamRequestBase, 1);
     for (auto b : bytes) f.data[f.length++] = b;
-    rig.bus.plant.send(f);
+    EXPECT_EQ(rig.bus.plant.send(f), hal::CanSendStatus::ok);
     hal::CanFrame in;
     while (rig.bus.firmware.receive(in)) rig.fw->on_frame(in, 0);
     rig.responses.clear();
