@@ -35,8 +35,8 @@ struct ClosedLoopOptions {
 
 int run_closed_loop(ClosedLoopOptions o) {
   using namespace hddservo;
-  // The default transient shrinks with a short run (a third of it); one given must lie inside.
-  if (!o.transient_given) o.transient_s = std::min(o.transient_s, o.duration_s / 3);
+  // The default 0.5 s stands whenever the run is longer; a shorter run is judged after its first third.
+  if (!o.transient_given && o.transient_s >= o.duration_s) o.transient_s = o.duration_s / 3;
   if (o.transient_s >= o.duration_s)
     throw std::invalid_argument(fmt::format("--transient-s {} is not inside the run (--duration-s {}): the metrics would have no samples",
                                             o.transient_s, o.duration_s));
@@ -90,7 +90,7 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
   sub->add_option("--scenario", options->scenario, "sine100 | sine200 | step0.5 | step5")
       ->check(CLI::IsMember({"sine100", "sine200", "step0.5", "step5"}));
   sub->add_option("--duration-s", options->duration_s, "simulated time")->check(in_range(1e-4, 3600, "s"));
-  sub->add_option("--transient-s", options->transient_s, "metrics use t >= this (inside the run; default: 0.5 s, or a third of a shorter run)")
+  sub->add_option("--transient-s", options->transient_s, "metrics use t >= this (inside the run; default: 0.5 s, or a third of a run not longer than that)")
       ->check(in_range(0, 3600, "s"))
       ->each([options](const std::string&) { options->transient_given = true; });
   sub->add_option("--settle-band", options->settle_band, "settling band as a fraction of the step")->check(in_range(1e-6, 1.0));

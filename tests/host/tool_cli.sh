@@ -78,7 +78,9 @@ expect 0 "closed-loop nn sine200 on" "hddsim closed-loop: a short run" -- \
   "$hddsim" closed-loop --duration-s 0.05 --transient-s 0.01 --out fw.csv
 expect 2 "not inside the run" "servo-report: transient past the end of a run" -- \
   "$report" --run "NN=fw.csv" --out-dir r --transient-s 0.2 --no-plots
-# Not given, the default 0.5 s shrinks to a third of a shorter run (t >= 0.02 s for 0.06 s).
+# Not given, the default 0.5 s stands on a longer run and shrinks to a third of a run not longer
+# than that (t >= 0.02 s for 0.06 s).
+expect 0 "(t >= 0.50 s)" "hddsim closed-loop: default transient on a 1 s run" -- "$hddsim" closed-loop --duration-s 1
 expect 0 "(t >= 0.02 s)" "hddsim closed-loop: default transient on a short run" -- "$hddsim" closed-loop --duration-s 0.06
 expect 0 "| NN | " "servo-report: default transient on a short run" -- "$report" --run "NN=fw.csv" --out-dir r --no-plots
 expect 2 "-1 is outside" "servo-report: --transient-s -1" -- "$report" --run "NN=fw.csv" --out-dir r --transient-s -1 --no-plots
