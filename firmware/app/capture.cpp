@@ -16,7 +16,8 @@ params::ParamStatus CaptureCore::arm(std::uint16_t mask, std::uint16_t samples, 
   if (samples == 0 || samples > capacity(mask)) return params::ParamStatus::out_of_range;
   if (static_cast<std::uint8_t>(trigger) >= protocol::kTriggerCount) return params::ParamStatus::malformed;
   const auto sig = static_cast<std::uint8_t>(signal);
-  if ((trigger == Trigger::rising || trigger == Trigger::falling) && (sig == 0 || sig >= protocol::kSignalCount || !(protocol::kCapturableMask & (1u << sig))))
+  if ((trigger == Trigger::rising || trigger == Trigger::falling) &&
+      (sig == 0 || sig >= protocol::kSignalCount || !(protocol::kCapturableMask & (1u << sig))))
     return params::ParamStatus::unknown_id;
   if (trigger == Trigger::step && staged_.level <= 0) return params::ParamStatus::out_of_range;  // would fire at once
   const CaptureState s = state();
@@ -27,7 +28,7 @@ params::ParamStatus CaptureCore::arm(std::uint16_t mask, std::uint16_t samples, 
   staged_.samples = samples;
   staged_.trigger = trigger;
   // The word the trigger looks at (checked above for rising / falling; `now` ignores it).
-  staged_.trigger_signal = trigger == Trigger::step ? static_cast<std::uint8_t>(Signal::x_d)
+  staged_.trigger_signal = trigger == Trigger::step  ? static_cast<std::uint8_t>(Signal::x_d)
                            : trigger == Trigger::now ? std::uint8_t{0}
                                                      : sig;
   upload_left_ = 0;
@@ -63,7 +64,8 @@ void CaptureCore::frame_sent() {
 }
 
 void CaptureCore::on_sample(const TelemetrySample& s) {
-  if (const std::uint32_t n = arm_requests_.load(std::memory_order_acquire); n != arm_served_.load(std::memory_order_relaxed)) {
+  if (const std::uint32_t n = arm_requests_.load(std::memory_order_acquire);
+      n != arm_served_.load(std::memory_order_relaxed)) {
     active_ = staged_;
     have_prev_ = false;
     recorded_.store(0, std::memory_order_relaxed);

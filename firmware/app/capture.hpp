@@ -39,7 +39,8 @@ class CaptureCore {
   // that cannot be captured (unknown_id; w_hat_max included), samples 0 or more than the buffer
   // holds for the mask (out_of_range), unknown trigger or a trigger signal that is not captured-able
   // (malformed / unknown_id), a capture still armed or recording (wrong_state).
-  params::ParamStatus arm(std::uint16_t mask, std::uint16_t samples, protocol::Trigger trigger, protocol::Signal signal);
+  params::ParamStatus arm(std::uint16_t mask, std::uint16_t samples, protocol::Trigger trigger,
+                          protocol::Signal signal);
   void abort() { bump(abort_requests_); }
   protocol::CaptureState state() const;
   std::uint32_t recorded() const { return recorded_.load(std::memory_order_acquire); }
@@ -73,22 +74,26 @@ class CaptureCore {
     std::uint8_t trigger_signal = 0;
     std::int32_t level = 0;
   };
-  static void bump(std::atomic<std::uint32_t>& c) { c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
-  bool pending_arm() const { return arm_requests_.load(std::memory_order_acquire) != arm_served_.load(std::memory_order_acquire); }
+  static void bump(std::atomic<std::uint32_t>& c) {
+    c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
+  bool pending_arm() const {
+    return arm_requests_.load(std::memory_order_acquire) != arm_served_.load(std::memory_order_acquire);
+  }
 
   Config staged_{};  // background; copied by the interrupt when it serves an arm request
   Config active_{};  // interrupt while armed/recording; read by the background when done
-  std::atomic<std::uint32_t> arm_requests_{0}, abort_requests_{0};           // background
-  std::atomic<std::uint32_t> arm_served_{0};                                  // interrupt
+  std::atomic<std::uint32_t> arm_requests_{0}, abort_requests_{0};                            // background
+  std::atomic<std::uint32_t> arm_served_{0};                                                  // interrupt
   std::atomic<std::uint8_t> state_{static_cast<std::uint8_t>(protocol::CaptureState::idle)};  // interrupt
-  std::atomic<std::uint32_t> recorded_{0}, first_index_{0};                  // interrupt
-  std::uint32_t abort_served_ = 0;  // interrupt
-  bool have_prev_ = false;          // interrupt: the previous sample's trigger value is valid
+  std::atomic<std::uint32_t> recorded_{0}, first_index_{0};                                   // interrupt
+  std::uint32_t abort_served_ = 0;                                                            // interrupt
+  bool have_prev_ = false;  // interrupt: the previous sample's trigger value is valid
   std::int32_t prev_ = 0;
   // background: upload cursor
-  std::uint32_t upload_next_ = 0;   // sample
+  std::uint32_t upload_next_ = 0;  // sample
   std::uint8_t upload_slot_ = 0;
-  std::uint32_t upload_left_ = 0;   // frames
+  std::uint32_t upload_left_ = 0;  // frames
   std::int32_t* const buffer_;
   const std::uint32_t words_;
 };
@@ -106,6 +111,7 @@ struct CaptureStorage {
 template <std::uint32_t Words>
 class BasicCapture : private detail::CaptureStorage<Words>, public CaptureCore {
   static_assert(Words >= 1, "a capture buffer holds at least one word");
+
  public:
   BasicCapture() : CaptureCore(this->storage_, Words) {}
 };

@@ -53,7 +53,7 @@ consteval Real real_of(Decimal d, int bits) {
 
 constexpr Real operator*(Real a, Real b) { return normalised(a.mant * b.mant, a.exp2 + b.exp2); }
 
-Real reciprocal(Real a) {  // a > 0
+Real reciprocal(Real a) {                                     // a > 0
   const std::uint64_t q = (std::uint64_t{1} << 63) / a.mant;  // in (2^31, 2^32]
   return normalised(q, -63 - a.exp2);
 }
@@ -106,7 +106,7 @@ constexpr Real kSqrtLog2e = real_of(1.20112240878644980_dec, 62);
 // shift in [1, 60] and |offset_i| < 2^62 (both always hold within the parameter ranges).
 template <int F, class D, std::size_t N>
 [[nodiscard]] bool make_axis(Real scale, int extra_exp2, std::int32_t n, const std::array<fixed::Q32<F, D>, N>& centres,
-               control::RbfAxis& axis) {
+                             control::RbfAxis& axis) {
   ScaledGain g;
   if (!to_gain(scale, extra_exp2, g) || g.shift < 1 || g.shift > 60) return false;
   axis.mantissa = g.mantissa;
@@ -122,7 +122,7 @@ template <int F, class D, std::size_t N>
 }
 constexpr Real kPi = real_of(3.14159265358979323846_dec, 61);
 constexpr Real kOne = Real{std::uint64_t{1} << 31, -31};
-constexpr Real kDacCounts = Real{32768u << 16, -16};    // 2^15
+constexpr Real kDacCounts = Real{32768u << 16, -16};                           // 2^15
 constexpr Real kAdcVoltsPerCount = real_of(10_dec, 59) * Real{1u << 31, -46};  // 10 V / 2^15
 static_assert(kSamplePeriod_s.mant >= (std::uint64_t{1} << 31) && kSamplePeriod_s.mant < (std::uint64_t{1} << 32));
 
@@ -157,7 +157,8 @@ HDDSERVO_PART control::Volts derive_io(const ParamSet& set, IoConfig& io, Checke
   check.require<ParamId::dac_full_scale>(to_gain(kDacCounts * reciprocal(dac_full_scale_V), -27, io.volts_to_dac));
   // The command saturates at the largest DAC code, +32767 counts: full scale * 32767/32768.
   std::int64_t u_max_raw = 0;
-  check.require<ParamId::dac_full_scale>(to_integer(dac_full_scale_V * real_of(32767, 15), 27, fixed::kInt32Max, u_max_raw));
+  check.require<ParamId::dac_full_scale>(
+      to_integer(dac_full_scale_V * real_of(32767, 15), 27, fixed::kInt32Max, u_max_raw));
   return control::Volts::from_raw(static_cast<std::int32_t>(u_max_raw));
 }
 
@@ -167,7 +168,7 @@ HDDSERVO_PART void derive_reference(const ParamSet& set, control::ReferenceConfi
   ref.offset = control::Position_um::from_raw(set.get<ParamId::ref_offset>());
   ref.square_high = ref.offset + ref.amplitude;
   ref.phase_step = control::phase_step_from_freq(set.get<ParamId::ref_freq>());
-  const Real omega = kPi * param_real<ParamId::ref_freq>(set);                  // pi f, rad/s
+  const Real omega = kPi * param_real<ParamId::ref_freq>(set);  // pi f, rad/s
   const Real amplitude = param_real<ParamId::ref_amplitude>(set);
   std::int64_t vel_amp = 0;
   std::int64_t acc_amp = 0;
@@ -221,7 +222,7 @@ HDDSERVO_PART void derive_rbf(const ParamSet& set, control::RbfConfig& rbf, Chec
   std::int64_t a62 = 0;
   if (!is_zero(a) && !to_integer(a, 62, (std::int64_t{1} << 62) - 1, a62)) return false;
   const std::uint64_t one_minus_a62 = (std::uint64_t{1} << 62) - static_cast<std::uint64_t>(a62);  // in (0, 2^62]
-  const std::uint64_t d = (one_minus_a62 + (std::uint64_t{1} << 29)) >> 30;                         // in [0, 2^32]
+  const std::uint64_t d = (one_minus_a62 + (std::uint64_t{1} << 29)) >> 30;                        // in [0, 2^32]
   nn.weight_decay = 0;
   nn.weight_growth = 1u << 30;
   nn.weight_growth_shift = 0;
@@ -274,13 +275,15 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
   check.require<ParamId::nn_gamma>(to_gain(Tgamma, -14, nn.weight_gain));
   // The weights' leakage is one scale shared by all of them (control/nn_weights.hpp).
   check.require<ParamId::nn_sigma_w>(derive_weight_leak(weight_leak, nn));
-  nn.phi_max = set.get<ParamId::nn_phi_max>() == 0 ? nn.estimate_max
-                                                    : control::VoltsWide::from_raw(std::int64_t{set.get<ParamId::nn_phi_max>()} << 32);
+  nn.phi_max = set.get<ParamId::nn_phi_max>() == 0
+                   ? nn.estimate_max
+                   : control::VoltsWide::from_raw(std::int64_t{set.get<ParamId::nn_phi_max>()} << 32);
 
   nn.pure_sign = set.get<ParamId::nn_boundary_layer>() == 0;
   nn.inv_boundary = ScaledGain{};
   if (!nn.pure_sign)
-    check.require<ParamId::nn_boundary_layer>(to_gain(reciprocal(param_real<ParamId::nn_boundary_layer>(set)), 30 - 14, nn.inv_boundary));
+    check.require<ParamId::nn_boundary_layer>(
+        to_gain(reciprocal(param_real<ParamId::nn_boundary_layer>(set)), 30 - 14, nn.inv_boundary));
 }
 
 // The two terms not in the paper (docs/control.md): the Coulomb level and the integral action.
@@ -290,19 +293,21 @@ HDDSERVO_PART void derive_nn_learning(const ParamSet& set, control::AdaptiveNnCo
   check.require<ParamId::nn_coulomb_layer>(
       to_gain(reciprocal(param_real<ParamId::nn_coulomb_layer>(set)), 30 - 14, nn.inv_coulomb_layer));
   check.require<ParamId::nn_k_theta>(to_gain(T * param_real<ParamId::nn_k_theta>(set), 59 - 14, nn.theta_gain));
-  check.require<ParamId::nn_theta_gate>(to_gain(reciprocal(param_real<ParamId::nn_theta_gate>(set)), 30 - 14, nn.inv_theta_gate));
+  check.require<ParamId::nn_theta_gate>(
+      to_gain(reciprocal(param_real<ParamId::nn_theta_gate>(set)), 30 - 14, nn.inv_theta_gate));
 }
 
 HDDSERVO_PART void derive_pid(const ParamSet& set, control::PidConfig& pid, Checker& check) {
   pid.kp = control::Gain_V_per_um::from_raw(set.get<ParamId::pid_kp>());
   pid.kd = control::Gain_V_s_per_um::from_raw(set.get<ParamId::pid_kd>());
-  check.require<ParamId::pid_ki>(to_gain(kSamplePeriod_s * param_real<ParamId::pid_ki>(set), 59 - 24, pid.integral_gain));
+  check.require<ParamId::pid_ki>(
+      to_gain(kSamplePeriod_s * param_real<ParamId::pid_ki>(set), 59 - 24, pid.integral_gain));
   pid.integrator_limit = control::VoltsWide::from_raw(std::int64_t{set.get<ParamId::pid_integrator_limit>()} << 32);
 }
 
 // Benchmark baselines: the PID's gains and limits plus their own terms (pid_ff.hpp, pid_dob.hpp).
-HDDSERVO_PART void derive_baselines(const ParamSet& set, const control::PidConfig& pid, const control::VelocityConfig& velocity,
-                                    LoopConfig& out, Checker& check) {
+HDDSERVO_PART void derive_baselines(const ParamSet& set, const control::PidConfig& pid,
+                                    const control::VelocityConfig& velocity, LoopConfig& out, Checker& check) {
   const Real m_nom = param_real<ParamId::nominal_mass>(set);
   control::PidFfConfig& ff = out.pid_ff;
   ff.pid = pid;
@@ -314,7 +319,8 @@ HDDSERVO_PART void derive_baselines(const ParamSet& set, const control::PidConfi
   ff.inv_layer_of_velocity = ScaledGain{};
   ff.inv_layer_of_pd = ScaledGain{};
   if (ff.reference_velocity) {
-    check.require<ParamId::ff_boundary_layer>(to_gain(inv_phi, 30 - 14, ff.inv_layer_of_velocity));  // dx_d (Q14) -> Q30
+    check.require<ParamId::ff_boundary_layer>(
+        to_gain(inv_phi, 30 - 14, ff.inv_layer_of_velocity));  // dx_d (Q14) -> Q30
   } else {
     // kp e + kd de (Q27 V) -> r / Phi (Q30): 1 / (kd Phi); needs kd > 0.
     const Real kd = param_real<ParamId::pid_kd>(set);
@@ -330,7 +336,8 @@ HDDSERVO_PART void derive_baselines(const ParamSet& set, const control::PidConfi
   // q = 1 - exp(-2 pi f_Q T), as the velocity estimator's a.
   constexpr std::int64_t two_pi_T_q40 = fixed::decimal_to_raw(6.28318530717958647692e-4_dec, 40);
   const std::int64_t q_q24 = fixed::shift_right_round(set.get<ParamId::dob_cutoff>() * two_pi_T_q40, 16 + 40 - 24);
-  dob.q_gain = control::Unit::from_raw((1 << 30) - fixed::exp_neg(fixed::Arg24::from_raw(static_cast<std::int32_t>(q_q24))).raw);
+  dob.q_gain =
+      control::Unit::from_raw((1 << 30) - fixed::exp_neg(fixed::Arg24::from_raw(static_cast<std::int32_t>(q_q24))).raw);
 }
 
 }  // namespace

@@ -30,9 +30,9 @@ struct LoopConfig {
   control::ReferenceConfig reference;
   control::PidConfig pid;
   control::AdaptiveNnConfig nn;
-  control::PidFfConfig pid_ff;    // benchmark baselines (docs/benchmark.md)
+  control::PidFfConfig pid_ff;  // benchmark baselines (docs/benchmark.md)
   control::PidDobConfig pid_dob;
-  std::uint8_t nn_freeze = 0;     // ablation bit mask (ServoLoop::freeze_nn_estimates)
+  std::uint8_t nn_freeze = 0;  // ablation bit mask (ServoLoop::freeze_nn_estimates)
 };
 
 // Validates the whole set (every value in range, then the cross-parameter conditions) and

@@ -27,8 +27,8 @@ params::SetCheck ParamService::check_not_rescaling(const params::ParamSet& activ
 }
 
 protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, std::uint64_t now_ms) {
-  protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag), q.seq,
-                            ParamStatus::ok, q.arg0, 0};
+  protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag),
+                            q.seq, ParamStatus::ok, q.arg0, 0};
   switch (q.command) {
     case ParamCommand::get_info:
       r.arg = static_cast<std::uint8_t>(params::kParamCount);
@@ -41,7 +41,8 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
       }
       const params::ParamInfo& p = params::kParamTable[q.arg0];
       if (q.arg1 == protocol::kDescribeHeader) {
-        r.data = static_cast<std::uint32_t>(p.id) | (static_cast<std::uint32_t>(static_cast<std::uint8_t>(p.frac_bits)) << 8) |
+        r.data = static_cast<std::uint32_t>(p.id) |
+                 (static_cast<std::uint32_t>(static_cast<std::uint8_t>(p.frac_bits)) << 8) |
                  (static_cast<std::uint32_t>(p.flags) << 16) | (static_cast<std::uint32_t>(p.name.size()) << 24);
       } else if (q.arg1 == protocol::kDescribeMin) {
         r.data = static_cast<std::uint32_t>(p.min_raw);
@@ -49,9 +50,11 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
         r.data = static_cast<std::uint32_t>(p.max_raw);
       } else if (q.arg1 == protocol::kDescribeDefault) {
         r.data = static_cast<std::uint32_t>(p.default_raw);
-      } else if (q.arg1 >= protocol::kDescribeNameChunk && q.arg1 < protocol::kDescribeNameChunk + protocol::kMaxNameChunks) {
+      } else if (q.arg1 >= protocol::kDescribeNameChunk &&
+                 q.arg1 < protocol::kDescribeNameChunk + protocol::kMaxNameChunks) {
         r.data = chunk(p.name, static_cast<std::uint8_t>(q.arg1 - protocol::kDescribeNameChunk));
-      } else if (q.arg1 >= protocol::kDescribeUnitChunk && q.arg1 < protocol::kDescribeUnitChunk + protocol::kMaxNameChunks) {
+      } else if (q.arg1 >= protocol::kDescribeUnitChunk &&
+                 q.arg1 < protocol::kDescribeUnitChunk + protocol::kMaxNameChunks) {
         r.data = chunk(p.unit, static_cast<std::uint8_t>(q.arg1 - protocol::kDescribeUnitChunk));
       } else {
         r.status = ParamStatus::malformed;
@@ -108,7 +111,8 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
         r.data = loop_.generation() + 1;  // the generation the next sample runs with
         r.arg = 0;
       } else {
-        r.arg = static_cast<std::uint8_t>(params::kParamTable[check.bad_index < params::kParamCount ? check.bad_index : 0].id);
+        r.arg = static_cast<std::uint8_t>(
+            params::kParamTable[check.bad_index < params::kParamCount ? check.bad_index : 0].id);
         r.data = loop_.generation();
       }
       break;

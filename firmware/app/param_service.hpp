@@ -60,10 +60,10 @@ class ParamService {
   [[nodiscard]] protocol::ParamResponse handle(const protocol::ParamRequest& q, std::uint64_t now_ms);
 
  private:
-
   // wrong_state and the first stop-to-change parameter that `set` would change while the
   // controller runs; ok if none.
-  [[nodiscard]] static params::SetCheck check_not_rescaling(const params::ParamSet& active, const params::ParamSet& set);
+  [[nodiscard]] static params::SetCheck check_not_rescaling(const params::ParamSet& active,
+                                                            const params::ParamSet& set);
   ServoLoop& loop_;
   security::UnlockSession* lock_;
   bool storage_fitted_ = false;

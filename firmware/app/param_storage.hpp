@@ -48,9 +48,10 @@ class ParamStorage {
 // SAVE (the active set) or LOAD (the stored set, staged) on `storage`; the other commands are
 // not this function's. Same gate and answers as documented in protocol/param_frames.hpp.
 template <class S>
-[[nodiscard]] protocol::ParamResponse serve_storage(ParamService& service, S& storage, const protocol::ParamRequest& q, std::uint64_t now_ms) {
-  protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag), q.seq,
-                            params::ParamStatus::ok, 0, 0};
+[[nodiscard]] protocol::ParamResponse serve_storage(ParamService& service, S& storage, const protocol::ParamRequest& q,
+                                                    std::uint64_t now_ms) {
+  protocol::ParamResponse r{static_cast<std::uint8_t>(static_cast<std::uint8_t>(q.command) | protocol::kResponseFlag),
+                            q.seq, params::ParamStatus::ok, 0, 0};
   if ((r.status = service.authorize(now_ms)) != params::ParamStatus::ok) return r;
   if (q.command == protocol::ParamCommand::save) {
     const StorageSaveReply s = storage.save(service.active());

@@ -101,7 +101,8 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   } else if (mode == ControllerMode::adaptive_nn) {
     u = nn_.step(in, c.nn, adapt_.load(std::memory_order_acquire));
     r = nn_.signals().r;
-    if (c.nn_freeze != 0) [[unlikely]] freeze_nn_estimates(c.nn_freeze);
+    if (c.nn_freeze != 0) [[unlikely]]
+      freeze_nn_estimates(c.nn_freeze);
   } else if (mode == ControllerMode::pid_ff) {
     u = pid_ff_.step(in, c.pid_ff);
   } else if (mode == ControllerMode::pid_dob) {

@@ -36,15 +36,15 @@ enum FaultFlags : std::uint8_t {
 
 // Everything one sample computed: telemetry, replay output and the twin comparison read it.
 struct SampleRecord {
-  std::uint32_t index = 0;        // samples since power-up (wraps)
-  std::uint32_t generation = 0;   // commit generation the sample ran with
-  std::int32_t adc_counts = 0;    // as given to step(), before clamping
+  std::uint32_t index = 0;       // samples since power-up (wraps)
+  std::uint32_t generation = 0;  // commit generation the sample ran with
+  std::int32_t adc_counts = 0;   // as given to step(), before clamping
   control::Position_um x{};
   control::Velocity_um_s v{};
   control::ReferenceSample ref{};
   control::Position_um e{};
-  control::Velocity_um_s r{};     // NN law only (0 otherwise)
-  control::Volts u{};             // after saturation
+  control::Velocity_um_s r{};  // NN law only (0 otherwise)
+  control::Volts u{};          // after saturation
   std::int16_t dac_counts = 0;
   ControllerMode mode = ControllerMode::off;
   std::uint8_t faults = kFaultNone;
@@ -112,7 +112,7 @@ class ServoLoop {
   LoopConfig configs_[2]{};
   params::ParamSet params_[2]{};
   control::AdaptiveNnController nn_;
-  control::PidFfController pid_ff_;    // benchmark baselines
+  control::PidFfController pid_ff_;  // benchmark baselines
   control::PidDobController pid_dob_;
   // Background only (stage(), params()): the buffer holding the last published set. Not read by
   // step(), so it lives after step()'s state.

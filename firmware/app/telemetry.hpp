@@ -97,11 +97,11 @@ class Telemetry {
   // background only
   std::uint32_t epoch_ = 0;
   std::uint16_t mask_ = 0;
-  std::uint32_t seq_ = 0;            // frames produced (unwrapped); the frame's seq is its low 16 bits
+  std::uint32_t seq_ = 0;  // frames produced (unwrapped); the frame's seq is its low 16 bits
   std::uint32_t overruns_seen_ = 0;
   bool have_group_ = false;
   TelemetrySample group_{};
-  std::uint8_t slot_ = 0;            // next frame of the group: 0 = k, then the chosen signals
+  std::uint8_t slot_ = 0;  // next frame of the group: 0 = k, then the chosen signals
   std::uint8_t slot_signal_[protocol::kSignalCount]{};
 };
 

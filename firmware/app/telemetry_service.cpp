@@ -13,8 +13,9 @@ void TelemetryServiceCore::on_sample() {
 protocol::TelemetryResponse TelemetryServiceCore::handle(const std::uint8_t* data, std::uint8_t length) {
   protocol::TelemetryRequest q;
   const protocol::DecodeError err = protocol::decode(data, length, q);
-  protocol::TelemetryResponse r{static_cast<std::uint8_t>((length > 0 ? data[0] : 0) | protocol::kTelemetryResponseFlag),
-                                length > 1 ? data[1] : std::uint8_t{0}, ParamStatus::ok, 0, 0};
+  protocol::TelemetryResponse r{
+      static_cast<std::uint8_t>((length > 0 ? data[0] : 0) | protocol::kTelemetryResponseFlag),
+      length > 1 ? data[1] : std::uint8_t{0}, ParamStatus::ok, 0, 0};
   if (err != protocol::DecodeError::none) {
     r.status = ParamStatus::malformed;
     return r;
@@ -23,7 +24,8 @@ protocol::TelemetryResponse TelemetryServiceCore::handle(const std::uint8_t* dat
     case TelemetryCommand::stream_start: {
       // A mask Telemetry::start() would refuse is refused for that reason first.
       const auto frames_per_group = static_cast<std::uint32_t>(1 + protocol::popcount16(q.a));
-      const std::uint32_t min_decimation = protocol::min_stream_decimation(frames_per_group, stream_budget_frames_per_s_);
+      const std::uint32_t min_decimation =
+          protocol::min_stream_decimation(frames_per_group, stream_budget_frames_per_s_);
       if (q.b != 0 && q.a != 0 && (q.a & ~protocol::kSelectableMask) == 0 && q.b < min_decimation) {
         r.status = ParamStatus::out_of_range;
         r.arg = static_cast<std::uint8_t>(frames_per_group);
@@ -39,7 +41,8 @@ protocol::TelemetryResponse TelemetryServiceCore::handle(const std::uint8_t* dat
       r.data = telemetry_.stop();
       break;
     case TelemetryCommand::capture_arm:
-      r.status = capture_.arm(q.a, q.b, static_cast<protocol::Trigger>(q.trigger), static_cast<protocol::Signal>(q.signal));
+      r.status =
+          capture_.arm(q.a, q.b, static_cast<protocol::Trigger>(q.trigger), static_cast<protocol::Signal>(q.signal));
       r.arg = static_cast<std::uint8_t>(protocol::popcount16(q.a));
       r.data = capture_.capacity(q.a);
       break;

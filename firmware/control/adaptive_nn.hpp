@@ -50,18 +50,19 @@ struct AdaptiveNnConfig {
   fixed::Gain<Velocity_um_s, VoltsWide> phi_gain;                                        // |r| -> phi^: T k_phi
   fixed::WideGainOf<VoltsWide, VoltsWide> phi_leak;                                      // T k_phi sigma_phi
   VoltsWide phi_max{fixed::kInt64Max};  // projection bound of phi^ (departure from eq. 17, docs/control.md)
-  fixed::ScaledGain weight_gain;  // |r| (Q14) gx gv (Q14 each) -> scaled weight V (nn_weights.hpp): T gamma 2^-14
-  std::uint32_t weight_decay = 0;  // round((1 - T gamma sigma_w) 2^32) in [1, 2^32), 0 = no leakage (below 2^-33 per sample)
+  fixed::ScaledGain weight_gain;        // |r| (Q14) gx gv (Q14 each) -> scaled weight V (nn_weights.hpp): T gamma 2^-14
+  std::uint32_t weight_decay =
+      0;  // round((1 - T gamma sigma_w) 2^32) in [1, 2^32), 0 = no leakage (below 2^-33 per sample)
   std::uint32_t weight_growth = 1u << 30;  // 1 / (1 - T gamma sigma_w) = weight_growth 2^(weight_growth_shift - 30),
   std::int32_t weight_growth_shift = 0;    //   weight_growth in [2^30, 2^31), the shift in [0, 31]
-  bool pure_sign = false;         // Phi == 0
-  fixed::Gain<Velocity_um_s, Unit> inv_boundary;  // r -> r / Phi
+  bool pure_sign = false;                  // Phi == 0
+  fixed::Gain<Velocity_um_s, Unit> inv_boundary;       // r -> r / Phi
   fixed::Gain<Velocity_um_s, Unit> inv_coulomb_layer;  // dx_d -> dx_d / Phi_c
   fixed::Gain<Velocity_um_s, VoltsWide> coulomb_gain;  // r psi -> c^: T k_c
   fixed::Gain<Velocity_um_s, Unit> inv_theta_gate;     // |dx_r| -> |dx_r| / Phi_theta
   fixed::Gain<Velocity_um_s, VoltsWide> theta_gain;    // rho r -> theta^: T k_theta
-  VoltsWide estimate_max{};       // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
-  Volts u_max{};                  // DAC range
+  VoltsWide estimate_max{};  // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
+  Volts u_max{};             // DAC range
   RbfConfig rbf;
 };
 
@@ -74,11 +75,12 @@ struct AdaptiveNnEstimates {
   // W^_i = w_scale 2^-32 w_scaled[i] 2^-28 V (control/nn_weights.hpp): the leakage scales
   // w_scale, shared by all weights; w_scale_inv = 1 / (w_scale 2^-32) in Q29, for the increments.
   std::array<std::int32_t, kMaxNodes> w_scaled{};
-  std::uint32_t w_scale = 1u << 31;     // c in [1/2, 1), Q32
-  std::int32_t w_scale_inv = 1 << 30;   // 1 / c in (1, 2], Q29: the integer nearest 2^61 / w_scale
+  std::uint32_t w_scale = 1u << 31;    // c in [1/2, 1), Q32
+  std::int32_t w_scale_inv = 1 << 30;  // 1 / c in (1, 2], Q29: the integer nearest 2^61 / w_scale
   // W^_i in Q59 (telemetry, tests, the host tools; not used by the step): V 2^-28 times c in Q31.
   VoltsWide w_hat(std::size_t i) const {
-    return fixed::narrow_in_range<VoltsWide>(ScaledWeight::from_raw(w_scaled[i]) * Q32<31>::from_raw(static_cast<std::int32_t>(w_scale >> 1)));
+    return fixed::narrow_in_range<VoltsWide>(ScaledWeight::from_raw(w_scaled[i]) *
+                                             Q32<31>::from_raw(static_cast<std::int32_t>(w_scale >> 1)));
   }
 };
 
@@ -128,7 +130,8 @@ class AdaptiveNnController {
     }
     const fixed::WideOf<Volts> friction = round_to<Volts>(bound * sw);  // |.| <= |bound|
     constexpr auto kOneWide = fixed::WideOf<Unit>::from_raw(fixed::one<Unit>().raw);
-    const Unit psi = fixed::narrow_in_range<Unit>(fixed::clamp_symmetric(fixed::apply(c.inv_coulomb_layer, in.dx_d), kOneWide));
+    const Unit psi =
+        fixed::narrow_in_range<Unit>(fixed::clamp_symmetric(fixed::apply(c.inv_coulomb_layer, in.dx_d), kOneWide));
 
     // Each term is below 2^38 in Q27: the sum cannot overflow. sigma^ v and m^ ddx_r are the exact
     // 96-bit products, rounded once (floor(sigma^ v / 2^32) keeps everything the rounding needs).
@@ -157,9 +160,11 @@ class AdaptiveNnController {
       const auto v_r = in.v * r;
       const auto a_r = ddx_r * r;
       auto& est = est_;
-      est.sigma_hat = sub_sat_fast(est.sigma_hat, add_sat_fast(apply(c.sigma_gain, v_r), apply(c.sigma_leak, est.sigma_hat)));
+      est.sigma_hat =
+          sub_sat_fast(est.sigma_hat, add_sat_fast(apply(c.sigma_gain, v_r), apply(c.sigma_leak, est.sigma_hat)));
       est.m_hat = sub_sat_fast(est.m_hat, add_sat_fast(apply(c.mass_gain, a_r), apply(c.mass_leak, est.m_hat)));
-      const VoltsWide phi_next = add_sat_fast(est.phi_hat, sub_sat_fast(apply(c.phi_gain, abs_r), apply(c.phi_leak, est.phi_hat)));
+      const VoltsWide phi_next =
+          add_sat_fast(est.phi_hat, sub_sat_fast(apply(c.phi_gain, abs_r), apply(c.phi_leak, est.phi_hat)));
       est.phi_hat = fixed::at_most(phi_next, c.phi_max);  // projection onto [0, phi_max] (the leakage keeps phi^ >= 0)
       learn_friction(c, in.dx_d, lambda_e, r, psi, u_unsat);
     }
@@ -191,8 +196,11 @@ class AdaptiveNnController {
     auto& gv14 = gv14_;
     auto& rows = rows_;
     // The frame holds raw Q14 (the assembly's interface); the Gaussians are in [0, 1]: no overflow.
-    for (std::int32_t j = 0; j < c.rbf.nv; ++j) gv14[static_cast<std::size_t>(j)] = fixed::round_narrow32<Gaussian14>(gv_[static_cast<std::size_t>(j)]).raw;
-    for (std::int32_t i = 0; i < c.rbf.nx; ++i) rows[static_cast<std::size_t>(i)].gx = fixed::round_narrow32<Gaussian14>(gx_[static_cast<std::size_t>(i)]).raw;  // the dot-only path needs them too
+    for (std::int32_t j = 0; j < c.rbf.nv; ++j)
+      gv14[static_cast<std::size_t>(j)] = fixed::round_narrow32<Gaussian14>(gv_[static_cast<std::size_t>(j)]).raw;
+    for (std::int32_t i = 0; i < c.rbf.nx; ++i)
+      rows[static_cast<std::size_t>(i)].gx =
+          fixed::round_narrow32<Gaussian14>(gx_[static_cast<std::size_t>(i)]).raw;  // the dot-only path needs them too
     NnWeightFrame f;
     f.rows = rows.data();
     f.gv = gv14.data();
@@ -258,8 +266,8 @@ class AdaptiveNnController {
 
   // The two updates not in the paper (docs/control.md). Out of line: their temporaries stay off the
   // frame that step() keeps while the weight pass runs (the sample interrupt's stack).
-  [[gnu::noinline]] void learn_friction(const AdaptiveNnConfig& c, Velocity_um_s dx_d, Velocity_um_s lambda_e, Velocity_um_s r,
-                                        Unit psi, Volts u_unsat) {
+  [[gnu::noinline]] void learn_friction(const AdaptiveNnConfig& c, Velocity_um_s dx_d, Velocity_um_s lambda_e,
+                                        Velocity_um_s r, Unit psi, Volts u_unsat) {
     using fixed::add_sat_fast;
     using fixed::apply;
     using fixed::round_sat;
@@ -268,7 +276,8 @@ class AdaptiveNnController {
     auto& est = est_;
     // Coulomb level: the gradient step -T k_c r psi, projected onto [0, u_max].
     const VoltsWide c_next = sub_sat_fast(est.c_hat, apply(c.coulomb_gain, round_sat<Velocity_um_s>(r * psi)));
-    est.c_hat = VoltsWide::from_raw(c_next.raw < 0 ? 0 : (c_next.raw > c.estimate_max.raw ? c.estimate_max.raw : c_next.raw));
+    est.c_hat =
+        VoltsWide::from_raw(c_next.raw < 0 ? 0 : (c_next.raw > c.estimate_max.raw ? c.estimate_max.raw : c_next.raw));
     // Integral action only while the reference holds still (dx_d = 0: a track, a level of a step):
     // in motion the residual of r is the friction's hysteresis, which c^ psi and W^ are for, and an
     // integrator there would wander with it. rho r with rho = 1 - min(1, |dx_r| / Phi_theta)
@@ -280,7 +289,8 @@ class AdaptiveNnController {
     const Unit rho = Unit::from_raw(gate.raw >= kOneWide.raw ? 0 : static_cast<std::int32_t>(kOneWide.raw - gate.raw));
     const auto step_theta = apply(c.theta_gain, round_sat<Velocity_um_s>(r * rho));
     // Anti-windup: u = ... - theta^, so a growing theta^ lowers u; held while saturated that way.
-    const bool held = (u_unsat.raw > c.u_max.raw && step_theta.raw < 0) || (u_unsat.raw < -c.u_max.raw && step_theta.raw > 0);
+    const bool held =
+        (u_unsat.raw > c.u_max.raw && step_theta.raw < 0) || (u_unsat.raw < -c.u_max.raw && step_theta.raw > 0);
     if (!held) est.theta_hat = fixed::clamp_symmetric(add_sat_fast(est.theta_hat, step_theta), c.estimate_max);
   }
 
@@ -289,12 +299,16 @@ class AdaptiveNnController {
                                  std::int32_t nx, NnWeightRow* rows) {
     using fixed::bit_length;  // (P's bit length)
     // m g / 2^29 < 2^31 2^30 / 2^29 = 2^32; P = |r| that < 2^63.
-    const auto m_g = static_cast<std::uint32_t>(fixed::umul(static_cast<std::uint32_t>(c.weight_gain.mantissa), inv_q29) >> 29);
+    const auto m_g =
+        static_cast<std::uint32_t>(fixed::umul(static_cast<std::uint32_t>(c.weight_gain.mantissa), inv_q29) >> 29);
     const std::uint64_t p = fixed::umul(abs_r, m_g);
     const auto p_hi = static_cast<std::uint32_t>(p >> 32);
     const int bits = p_hi != 0 ? 32 + bit_length(p_hi) : bit_length(static_cast<std::uint32_t>(p));
     const int k = bits > 17 ? bits - 17 : 0;
-    auto p17 = static_cast<std::uint32_t>(k >= 32 ? p_hi >> (k - 32) : (k == 0 ? static_cast<std::uint32_t>(p) : static_cast<std::uint32_t>(fixed::shr_small(static_cast<std::int64_t>(p), k))));
+    auto p17 = static_cast<std::uint32_t>(
+        k >= 32 ? p_hi >> (k - 32)
+                : (k == 0 ? static_cast<std::uint32_t>(p)
+                          : static_cast<std::uint32_t>(fixed::shr_small(static_cast<std::int64_t>(p), k))));
     // q_i = round(P17 gx_i / 2^14) <= P17 < 2^17: the increment is q_i gv_j 2^(k + n + 14 - shift).
     int shift = c.weight_gain.shift - halve - k - 14;
     std::uint32_t q_max = (1u << 17) - 1;

@@ -6,11 +6,10 @@
 // The leakage of (18), W^ <- (1 - a) W^ with a = T gamma sigma_w the same for every weight, is then
 // one product per sample, c <- c (1 - a), instead of one per weight; when c drops below 1/2 it is
 // doubled and every V_ij halved (floor: a weight that is only leaking decays to exactly 0, as the
-// twin's does; n halvings at once when a > 1/2). The increment T gamma |r| S_ij is added to V_ij divided by c (times g = 1/c, kept
-// beside c). A weight therefore costs, per node and sample, the dot-product term and the
-// increment: two 32x16 products (three MULS on ARMv6-M), no 64-bit arithmetic. Resolution: 1 LSB
-// of V is c 2^-28 V <= 3.7e-9 V (the DAC LSB is 1.5e-4 V); W^_ij saturates at c 2^2 >= 2 V (the
-// increments are >= 0, so only upwards).
+// twin's does; n halvings at once when a > 1/2). The increment T gamma |r| S_ij is added to V_ij divided by c (times g
+// = 1/c, kept beside c). A weight therefore costs, per node and sample, the dot-product term and the increment: two
+// 32x16 products (three MULS on ARMv6-M), no 64-bit arithmetic. Resolution: 1 LSB of V is c 2^-28 V <= 3.7e-9 V (the
+// DAC LSB is 1.5e-4 V); W^_ij saturates at c 2^2 >= 2 V (the increments are >= 0, so only upwards).
 //
 // Per sample the caller (adaptive_nn.hpp) prepares, per row i of the grid, gx_i and the increment
 // mantissa q_i < 2^17 with its shift s_i in [1, 31] (T gamma |r| gx_i g 2^n, normalised), the
@@ -34,11 +33,11 @@
 
 namespace hddservo::control {
 
-inline constexpr int kWeightFrac = 28;                      // W^ = c V 2^-28 V
-inline constexpr std::int32_t kWeightMax = (1 << 30) - 1;   // V saturates here (ARMv7-M: SSAT #31)
-inline constexpr int kGaussianFrac = 14;                    // the Gaussians in the pass are Q14
+inline constexpr int kWeightFrac = 28;                     // W^ = c V 2^-28 V
+inline constexpr std::int32_t kWeightMax = (1 << 30) - 1;  // V saturates here (ARMv7-M: SSAT #31)
+inline constexpr int kGaussianFrac = 14;                   // the Gaussians in the pass are Q14
 inline constexpr std::int32_t kGaussianOne16 = 1 << kGaussianFrac;
-inline constexpr int kDotTermShift = 16;                    // dot_term: floor(V g / 2^16)
+inline constexpr int kDotTermShift = 16;  // dot_term: floor(V g / 2^16)
 
 // The pass's quantities as types, for the C++ around it (adaptive_nn.hpp). The pass itself and
 // its frame stay raw integers: the frame is the assembly's interface, and a scaled weight times
@@ -52,10 +51,10 @@ using WeightSum = fixed::Acc64<kWeightFrac + 2 * kGaussianFrac - kDotTermShift, 
 // (No default member initialisers: the step's array of rows is filled, not first copied from a
 // constant image.)
 struct NnWeightRow {
-  std::int32_t gx;      //  0  position-axis Gaussian, Q14 in [0, 2^14]
-  std::int32_t q;       //  4  increment mantissa, in [0, 2^17)
-  std::uint32_t half;   //  8  2^(s - 1)
-  std::int32_t s;       // 12  increment shift, in [1, 31]
+  std::int32_t gx;     //  0  position-axis Gaussian, Q14 in [0, 2^14]
+  std::int32_t q;      //  4  increment mantissa, in [0, 2^17)
+  std::uint32_t half;  //  8  2^(s - 1)
+  std::int32_t s;      // 12  increment shift, in [1, 31]
 };
 static_assert(sizeof(NnWeightRow) == 16, "the layout the assembly uses");
 
@@ -89,7 +88,8 @@ inline std::int64_t nn_weights_reference(std::int32_t* v, const NnWeightFrame& f
       const std::int32_t w = *v;
       const std::int32_t g = f.gv[j];
       inner += dot_term(w, g);
-      const auto increment = static_cast<std::int32_t>((static_cast<std::uint32_t>(row.q) * static_cast<std::uint32_t>(g) + row.half) >> row.s);
+      const auto increment = static_cast<std::int32_t>(
+          (static_cast<std::uint32_t>(row.q) * static_cast<std::uint32_t>(g) + row.half) >> row.s);
       const std::int32_t updated = w + increment;
       *v = (updated > kWeightMax ? kWeightMax : updated) >> f.halve;
     }

@@ -56,7 +56,8 @@ class PidController {
   }
 
   // kp e + kd de, each product rounded to Volts: below 2^38 in Q27 each.
-  HDDSERVO_INLINE static fixed::WideOf<Volts> proportional_derivative(Position_um e, Velocity_um_s de, const PidConfig& c) {
+  HDDSERVO_INLINE static fixed::WideOf<Volts> proportional_derivative(Position_um e, Velocity_um_s de,
+                                                                      const PidConfig& c) {
     return fixed::round_to<Volts>(c.kp * e) + fixed::round_to<Volts>(c.kd * de);
   }
 

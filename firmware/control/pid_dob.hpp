@@ -61,8 +61,8 @@ class PidDobController {
     const fixed::WideOf<Volts> accel_force = fixed::apply(c.mass_per_T, in.v - v_prev_);
     v_prev_ = in.v;
     const Volts delta = narrow_sat<Volts>(fixed::widen(uf_) - accel_force);
-    const Volts dhat =
-        fixed::clamp_symmetric(narrow_sat<Volts>(fixed::widen(dhat_) + round_to<Volts>((delta - dhat_) * c.q_gain)), c.pid.u_max);
+    const Volts dhat = fixed::clamp_symmetric(
+        narrow_sat<Volts>(fixed::widen(dhat_) + round_to<Volts>((delta - dhat_) * c.q_gain)), c.pid.u_max);
     dhat_ = dhat;
 
     const Position_um e = in.x - in.x_d;

@@ -21,9 +21,9 @@ namespace hddservo::control {
 
 struct PidFfConfig {
   PidConfig pid;
-  fixed::Gain<Accel_um_s2, Volts> mass_accel;   // ddx_d -> V: m_nom
-  Volts coulomb{};                               // fc_ff
-  fixed::Gain<Volts, Unit> inv_layer_of_pd;      // ff_signal 0: kp e + kd de -> r / Phi: 1 / (kd Phi)
+  fixed::Gain<Accel_um_s2, Volts> mass_accel;              // ddx_d -> V: m_nom
+  Volts coulomb{};                                         // fc_ff
+  fixed::Gain<Volts, Unit> inv_layer_of_pd;                // ff_signal 0: kp e + kd de -> r / Phi: 1 / (kd Phi)
   fixed::Gain<Velocity_um_s, Unit> inv_layer_of_velocity;  // ff_signal 1: dx_d -> dx_d / Phi: 1 / Phi
   bool reference_velocity = false;
 };
@@ -46,8 +46,9 @@ class PidFfController {
     // gains); -sat(r / Phi) on r, +sat(dx_d / Phi) on the reference velocity.
     constexpr auto kOne = fixed::WideOf<Unit>::from_raw(fixed::one<Unit>().raw);
     const fixed::WideOf<Unit> sw =
-        c.reference_velocity ? fixed::clamp_symmetric(fixed::apply(c.inv_layer_of_velocity, in.dx_d), kOne)
-                             : -fixed::clamp_symmetric(fixed::apply(c.inv_layer_of_pd, fixed::narrow_sat<Volts>(pd)), kOne);
+        c.reference_velocity
+            ? fixed::clamp_symmetric(fixed::apply(c.inv_layer_of_velocity, in.dx_d), kOne)
+            : -fixed::clamp_symmetric(fixed::apply(c.inv_layer_of_pd, fixed::narrow_sat<Volts>(pd)), kOne);
     // |m_nom ddx_d| < 2^35 and |fc_ff sw| <= 2^31 in Q27.
     const fixed::WideOf<Volts> feedforward =
         fixed::apply(c.mass_accel, in.ddx_d) + fixed::round_to<Volts>(c.coulomb * fixed::narrow_in_range<Unit>(sw));

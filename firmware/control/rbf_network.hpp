@@ -108,8 +108,8 @@ static_assert(offsetof(RbfConfig, nx) == 0 && offsetof(RbfConfig, nv) == 4 && of
 #endif
 
 // The C++ computation (the host, the twin and every other core run it; the reference of the assembly).
-HDDSERVO_INLINE void evaluate_rbf_axes_reference(const RbfConfig& c, Position_um x, Velocity_um_s v,
-                                                 RbfAxisOutputs& gx, RbfAxisOutputs& gv) {
+HDDSERVO_INLINE void evaluate_rbf_axes_reference(const RbfConfig& c, Position_um x, Velocity_um_s v, RbfAxisOutputs& gx,
+                                                 RbfAxisOutputs& gv) {
   detail::evaluate_axis(c.axis_x, c.nx, x.raw, gx);
   detail::evaluate_axis(c.axis_v, c.nv, v.raw, gv);
 }
@@ -130,7 +130,8 @@ inline RbfOutputs node_outputs(const RbfConfig& c, const RbfAxisOutputs& gx, con
   std::size_t n = 0;
   for (std::int32_t i = 0; i < c.nx; ++i)
     for (std::int32_t j = 0; j < c.nv; ++j)
-      s[n++] = fixed::narrow_in_range<Unit>(fixed::round_to<Unit>(gx[static_cast<std::size_t>(i)] * gv[static_cast<std::size_t>(j)]));
+      s[n++] = fixed::narrow_in_range<Unit>(
+          fixed::round_to<Unit>(gx[static_cast<std::size_t>(i)] * gv[static_cast<std::size_t>(j)]));
   return s;
 }
 

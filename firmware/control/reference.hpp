@@ -23,17 +23,18 @@ enum class ReferenceType : std::uint8_t { constant = 0, sine = 1, square = 2 };
 // Phase advance per sample for ref_freq f (Q16 Hz): (f/2) T 2^32 = f 2^31 / 10^4, rounded.
 // The frequency resolution is therefore 10^4 / 2^31 = 4.7e-6 Hz; the twin uses the same phase.
 constexpr std::uint32_t phase_step_from_freq(std::int32_t freq_q16) {
-  return static_cast<std::uint32_t>(((static_cast<std::int64_t>(freq_q16) << 15) + kSampleRate_Hz / 2) / kSampleRate_Hz);
+  return static_cast<std::uint32_t>(((static_cast<std::int64_t>(freq_q16) << 15) + kSampleRate_Hz / 2) /
+                                    kSampleRate_Hz);
 }
 
 struct ReferenceConfig {
   ReferenceType type = ReferenceType::constant;
   Position_um amplitude{};
   Position_um offset{};
-  std::uint32_t phase_step = 0;   // (f/2) T 2^32, rounded
-  Velocity_um_s velocity_amplitude{};  // A pi f
+  std::uint32_t phase_step = 0;            // (f/2) T 2^32, rounded
+  Velocity_um_s velocity_amplitude{};      // A pi f
   AccelAmplitude_um_s2 accel_amplitude{};  // A (pi f)^2
-  Position_um square_high{};      // offset + A, saturated (formed at commit)
+  Position_um square_high{};               // offset + A, saturated (formed at commit)
 };
 
 struct ReferenceSample {

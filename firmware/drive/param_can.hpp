@@ -1,6 +1,7 @@
 // The CAN edge of the parameter service (protocol/param_frames.hpp): one request frame in, one
-// response frame out (drive layer: above app/ and the HAL's value types). Used by every drive build - ServoApp::service() on the MCUs and FirmwareNode
-// (servo-fw) on Linux - so both answer byte for byte alike. Background context only.
+// response frame out (drive layer: above app/ and the HAL's value types). Used by every drive build -
+// ServoApp::service() on the MCUs and FirmwareNode (servo-fw) on Linux - so both answer byte for byte alike. Background
+// context only.
 #pragma once
 
 #include <cstdint>
@@ -22,8 +23,8 @@ constexpr bool is_param_request(const hal::CanFrame& f, std::uint8_t node) {
 // The response to a request frame. Every request is answered: a frame that does not decode (FD,
 // wrong length, bad padding, unknown command) gets status `malformed`, with the command echoed if
 // it is a known one and the sequence number.
-[[nodiscard]] inline hal::CanFrame param_response(app::ParamService& service, const hal::CanFrame& request, std::uint8_t node,
-                                    std::uint64_t now_ms) {
+[[nodiscard]] inline hal::CanFrame param_response(app::ParamService& service, const hal::CanFrame& request,
+                                                  std::uint8_t node, std::uint64_t now_ms) {
   protocol::ParamRequest q;
   protocol::ParamResponse r;
   const auto err =
@@ -34,9 +35,10 @@ constexpr bool is_param_request(const hal::CanFrame& f, std::uint8_t node) {
     // Echo a known command (too short, bad padding); anything else, a response code sent back
     // included, is answered as unknown.
     const std::uint8_t command = request.length > 0 ? request.data[0] : 0;
-    r = protocol::ParamResponse{protocol::known_command(command) ? static_cast<std::uint8_t>(command | protocol::kResponseFlag)
-                                                                 : protocol::kUnknownCommandResponse,
-                                request.length > 1 ? request.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
+    r = protocol::ParamResponse{
+        protocol::known_command(command) ? static_cast<std::uint8_t>(command | protocol::kResponseFlag)
+                                         : protocol::kUnknownCommandResponse,
+        request.length > 1 ? request.data[1] : std::uint8_t{0}, params::ParamStatus::malformed, 0, 0};
   }
   hal::CanFrame out{};
   out.id = protocol::frame_id(protocol::kParamResponseBase, node);
@@ -56,7 +58,8 @@ constexpr bool is_unlock_response(const hal::CanFrame& f, std::uint8_t node) {
 // security request is answered "open", as servo-fw --no-write-lock does.
 template <bool kLockFitted>
 [[nodiscard]] hal::CanFrame drive_request_response(app::ParamService& service, security::UnlockSession* lock,
-                                     const hal::CanFrame& request, std::uint8_t node, std::uint64_t now_ms) {
+                                                   const hal::CanFrame& request, std::uint8_t node,
+                                                   std::uint64_t now_ms) {
   security::SecurityOut o;
   const std::uint8_t length = request.fd ? std::uint8_t{0} : request.length;
   if (is_unlock_response(request, node)) {

@@ -56,16 +56,16 @@ namespace hddservo::drive {
 
 // What service() did, for tests and diagnostics (background context only).
 struct ServiceCounters {
-  std::uint32_t param_requests = 0;   // parameter requests answered (sent, or held until TX had
-                                      // room), SAVE / LOAD included
+  std::uint32_t param_requests = 0;     // parameter requests answered (sent, or held until TX had
+                                        // room), SAVE / LOAD included
   std::uint32_t security_requests = 0;  // security requests and unlock responses answered
-  std::uint32_t other_frames = 0;     // received, not for this node's parameter service
-  std::uint32_t response_retries = 0; // passes that found the TX queue still full for a response
+  std::uint32_t other_frames = 0;       // received, not for this node's parameter service
+  std::uint32_t response_retries = 0;   // passes that found the TX queue still full for a response
   std::uint32_t heartbeats = 0;
   std::uint32_t faults_reported = 0;
-  std::uint32_t telemetry_requests = 0;     // telemetry/capture commands (0x30-0x3F) answered
-  std::uint32_t telemetry_frames = 0;       // TELEMETRY / CAPTURE frames the TX queue took
-  std::uint32_t telemetry_send_retries = 0; // passes that found the TX queue full for one (kept)
+  std::uint32_t telemetry_requests = 0;      // telemetry/capture commands (0x30-0x3F) answered
+  std::uint32_t telemetry_frames = 0;        // TELEMETRY / CAPTURE frames the TX queue took
+  std::uint32_t telemetry_send_retries = 0;  // passes that found the TX queue full for one (kept)
 };
 
 namespace detail {
@@ -94,7 +94,7 @@ struct BoardStorage {
   using type = NoStorage;
 };
 template <class B>
-  requires requires { typename B::Storage; }
+requires requires { typename B::Storage; }
 struct BoardStorage<B> {
   using type = typename B::Storage;
 };
@@ -201,16 +201,12 @@ class ServoApp {
   // are answered as without storage).
   using Storage = typename detail::BoardStorage<B>::type;
   static constexpr bool kStorageFitted = !std::is_same_v<Storage, detail::NoStorage>;
-  void set_storage(Storage* storage)
-    requires kStorageFitted
-  {
+  void set_storage(Storage* storage) requires kStorageFitted {
     storage_ = storage;
     params_.set_storage_fitted(storage != nullptr);
   }
 
-  void set_write_lock(security::UnlockSession* lock)
-    requires kWriteLockFitted
-  {
+  void set_write_lock(security::UnlockSession* lock) requires kWriteLockFitted {
     lock_ = lock;
     params_.set_lock(lock);
   }
@@ -220,11 +216,7 @@ class ServoApp {
   app::ParamService& params() { return params_; }
   const app::ParamService& params() const { return params_; }
   std::uint32_t samples() const { return samples_.load(std::memory_order_acquire); }
-  auto& telemetry()
-    requires kTelemetryFitted
-  {
-    return telemetry_;
-  }
+  auto& telemetry() requires kTelemetryFitted { return telemetry_; }
   const ServiceCounters& service_counters() const { return counters_; }
   bool response_held() const { return response_held_; }
   std::uint64_t now_ms() const { return now_ms_; }
@@ -234,7 +226,9 @@ class ServoApp {
   // The background's clock (the write lock's and the heartbeat's time base): the board's, or
   // from the sample count (10 per ms).
   void update_clock() {
-    if constexpr (requires(const B& b) { { b.now_ms() } -> std::convertible_to<std::uint64_t>; }) {
+    if constexpr (requires(const B& b) {
+                    { b.now_ms() } -> std::convertible_to<std::uint64_t>;
+                  }) {
       now_ms_ = board_.now_ms();
     } else {
       const std::uint32_t s = samples();
@@ -253,7 +247,9 @@ class ServoApp {
   }
 
   std::uint32_t last_sample_index() const {
-    if constexpr (requires(const B& b) { { b.last_sample_index() } -> std::convertible_to<std::uint32_t>; }) {
+    if constexpr (requires(const B& b) {
+                    { b.last_sample_index() } -> std::convertible_to<std::uint32_t>;
+                  }) {
       return board_.last_sample_index();
     } else {
       return samples();
@@ -262,11 +258,13 @@ class ServoApp {
 
   // The answer to a parameter or security request, into held_.
   void answer_request(const hal::CanFrame& rx) {
-    const bool security = is_unlock_response(rx, node_) || (!rx.fd && security::is_security_request(rx.data.data(), rx.length));
+    const bool security =
+        is_unlock_response(rx, node_) || (!rx.fd && security::is_security_request(rx.data.data(), rx.length));
     ++(security ? counters_.security_requests : counters_.param_requests);
     if constexpr (kStorageFitted) {
       protocol::ParamRequest q;
-      if (storage_ && !security && !rx.fd && protocol::decode(rx.data.data(), rx.length, q) == protocol::DecodeError::none &&
+      if (storage_ && !security && !rx.fd &&
+          protocol::decode(rx.data.data(), rx.length, q) == protocol::DecodeError::none &&
           (q.command == protocol::ParamCommand::save || q.command == protocol::ParamCommand::load)) {
         const protocol::ParamResponse r = app::serve_storage(params_, *storage_, q, now_ms_);
         held_ = hal::CanFrame{};
@@ -292,7 +290,8 @@ class ServoApp {
       protocol::FaultFrame f;
       const bool over_range = (faults & app::kFaultAdcOverRange) != 0u;
       f.code = over_range ? protocol::kFaultAdcOverRangeCode : protocol::kFaultCleared;
-      f.flags = static_cast<std::uint8_t>(protocol::status_mode(mode) | (over_range ? std::uint8_t{protocol::kStatusAdcOverRange} : std::uint8_t{0}));
+      f.flags = static_cast<std::uint8_t>(protocol::status_mode(mode) |
+                                          (over_range ? std::uint8_t{protocol::kStatusAdcOverRange} : std::uint8_t{0}));
       f.last_index = last_sample_index();
       send_status(protocol::kFaultBase, protocol::kFaultLength, [&](std::uint8_t* p) { protocol::encode(f, p); });
     }
@@ -305,7 +304,8 @@ class ServoApp {
       h.mode = mode;
       h.faults = faults;
       h.generation = loop_.generation();
-      send_status(protocol::kHeartbeatBase, protocol::kHeartbeatLength, [&](std::uint8_t* p) { protocol::encode(h, p); });
+      send_status(protocol::kHeartbeatBase, protocol::kHeartbeatLength,
+                  [&](std::uint8_t* p) { protocol::encode(h, p); });
     }
   }
 
@@ -355,8 +355,9 @@ class ServoApp {
   app::ServoLoop loop_;
   std::atomic<std::uint32_t> samples_{0};  // written by the sample interrupt, read by the background
   // Its own one-writer split (telemetry.hpp, capture.hpp): on_sample() in the interrupt, the rest here.
-  using Telemetry = std::conditional_t<kTelemetryFitted, app::BasicTelemetryService<(kTelemetryFitted ? kCaptureWords : 1u)>,
-                                       detail::NoTelemetry>;
+  using Telemetry =
+      std::conditional_t<kTelemetryFitted, app::BasicTelemetryService<(kTelemetryFitted ? kCaptureWords : 1u)>,
+                         detail::NoTelemetry>;
   [[no_unique_address]] Telemetry telemetry_{loop_};
   // --- background context only ---
   app::ParamService params_{loop_, nullptr};

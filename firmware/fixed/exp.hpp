@@ -60,11 +60,11 @@ HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24_below31(std::int32_t y) {
   const std::int32_t n = y >> 24;  // <= 30
   const auto index = static_cast<std::uint32_t>(y >> 16) & 0xFFu;
   const std::int32_t lo = kExp2NegTableQ30[index];
-  const std::int32_t d = kExp2NegTableQ30[index + 1] - lo;             // (-2^22, 0]
+  const std::int32_t d = kExp2NegTableQ30[index + 1] - lo;                // (-2^22, 0]
   const std::int32_t a = d * static_cast<std::int32_t>((y >> 8) & 0xFF);  // |.| < 2^30
   const std::int32_t b = d * static_cast<std::int32_t>(y & 0xFF) + (1 << 15);
-  const std::int32_t interpolated = lo + ((a + (b >> 8)) >> 8);         // in (0, 2^30]
-  return (interpolated + ((1 << n) >> 1)) >> n;                        // round(. / 2^n), n <= 30
+  const std::int32_t interpolated = lo + ((a + (b >> 8)) >> 8);  // in (0, 2^30]
+  return (interpolated + ((1 << n) >> 1)) >> n;                  // round(. / 2^n), n <= 30
 }
 
 HDDSERVO_INLINE constexpr std::int32_t exp2_neg_q24(std::int32_t y) {

@@ -22,7 +22,6 @@
 
 #include "fixed/q.hpp"
 
-
 namespace hddservo::fixed {
 
 // --- exact products ----------------------------------------------------------------------------
@@ -34,10 +33,10 @@ HDDSERVO_INLINE constexpr std::int64_t smul_by_halves(std::int32_t a, std::int32
   const std::int32_t bh = b >> 16;
   const auto al = static_cast<std::uint32_t>(a) & 0xFFFFu;
   const auto bl = static_cast<std::uint32_t>(b) & 0xFFFFu;
-  const std::uint32_t ll = al * bl;                                  // < 2^32
-  const std::int32_t hh = ah * bh;                                   // |.| <= 2^30
-  const std::int32_t m1 = ah * static_cast<std::int32_t>(bl);        // |.| < 2^31
-  const std::int32_t m2 = static_cast<std::int32_t>(al) * bh;        // |.| < 2^31
+  const std::uint32_t ll = al * bl;                            // < 2^32
+  const std::int32_t hh = ah * bh;                             // |.| <= 2^30
+  const std::int32_t m1 = ah * static_cast<std::int32_t>(bl);  // |.| < 2^31
+  const std::int32_t m2 = static_cast<std::int32_t>(al) * bh;  // |.| < 2^31
   std::uint64_t r = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(hh)) << 32) | ll;
   r += static_cast<std::uint64_t>(static_cast<std::int64_t>(m1)) << 16;
   r += static_cast<std::uint64_t>(static_cast<std::int64_t>(m2)) << 16;
@@ -77,16 +76,16 @@ namespace detail {
 HDDSERVO_INLINE std::int64_t smul_v6m(std::int32_t a, std::int32_t b) {
   std::uint32_t lo, hi, t0, t1, t2;
   __asm__(
-      ".syntax unified\n\t"           // GCC brackets Thumb-1 inline asm with .syntax divided
-      "uxth %[t0], %[a]\n\t"          // al
-      "asrs %[t1], %[a], #16\n\t"     // ah
-      "uxth %[t2], %[b]\n\t"          // bl
-      "asrs %[hi], %[b], #16\n\t"     // bh
+      ".syntax unified\n\t"        // GCC brackets Thumb-1 inline asm with .syntax divided
+      "uxth %[t0], %[a]\n\t"       // al
+      "asrs %[t1], %[a], #16\n\t"  // ah
+      "uxth %[t2], %[b]\n\t"       // bl
+      "asrs %[hi], %[b], #16\n\t"  // bh
       "movs %[lo], %[t0]\n\t"
-      "muls %[lo], %[t2]\n\t"         // al bl
-      "muls %[t0], %[hi]\n\t"         // al bh
-      "muls %[t2], %[t1]\n\t"         // ah bl
-      "muls %[hi], %[t1]\n\t"         // ah bh
+      "muls %[lo], %[t2]\n\t"  // al bl
+      "muls %[t0], %[hi]\n\t"  // al bh
+      "muls %[t2], %[t1]\n\t"  // ah bl
+      "muls %[hi], %[t1]\n\t"  // ah bh
       "lsls %[t1], %[t0], #16\n\t"
       "asrs %[t0], %[t0], #16\n\t"
       "adds %[lo], %[lo], %[t1]\n\t"
@@ -106,10 +105,10 @@ HDDSERVO_INLINE std::uint64_t umul_v6m(std::uint32_t a, std::uint32_t b) {
   std::uint32_t lo, hi, t0, t1, t2;
   __asm__(
       ".syntax unified\n\t"
-      "uxth %[t0], %[a]\n\t"          // al
-      "lsrs %[t1], %[a], #16\n\t"     // ah
-      "uxth %[t2], %[b]\n\t"          // bl
-      "lsrs %[hi], %[b], #16\n\t"     // bh
+      "uxth %[t0], %[a]\n\t"       // al
+      "lsrs %[t1], %[a], #16\n\t"  // ah
+      "uxth %[t2], %[b]\n\t"       // bl
+      "lsrs %[hi], %[b], #16\n\t"  // bh
       "movs %[lo], %[t0]\n\t"
       "muls %[lo], %[t2]\n\t"         // al bl
       "muls %[t0], %[hi]\n\t"         // al bh
@@ -302,11 +301,26 @@ HDDSERVO_INLINE constexpr std::int32_t sat32(std::int64_t v) { return saturate_t
 // CLZ (GCC would call libgcc's __clzsi2). Compiled everywhere so the host tests it.
 HDDSERVO_INLINE constexpr int bit_length_by_search(std::uint32_t x) {
   int n = 0;
-  if (x >= (1u << 16)) { x >>= 16; n += 16; }
-  if (x >= (1u << 8)) { x >>= 8; n += 8; }
-  if (x >= (1u << 4)) { x >>= 4; n += 4; }
-  if (x >= (1u << 2)) { x >>= 2; n += 2; }
-  if (x >= (1u << 1)) { x >>= 1; n += 1; }
+  if (x >= (1u << 16)) {
+    x >>= 16;
+    n += 16;
+  }
+  if (x >= (1u << 8)) {
+    x >>= 8;
+    n += 8;
+  }
+  if (x >= (1u << 4)) {
+    x >>= 4;
+    n += 4;
+  }
+  if (x >= (1u << 2)) {
+    x >>= 2;
+    n += 2;
+  }
+  if (x >= (1u << 1)) {
+    x >>= 1;
+    n += 1;
+  }
   return n + static_cast<int>(x);
 }
 // 32 - clz(x): CLZ where the core has it.
@@ -401,7 +415,8 @@ struct WideGain {
 HDDSERVO_INLINE constexpr std::int64_t round_mul_64x32_sat(std::int64_t v, std::int32_t m, int s) {
   const std::uint64_t p = umul(static_cast<std::uint32_t>(v), static_cast<std::uint32_t>(m));
   const auto low_word = static_cast<std::uint32_t>(p);
-  const std::int64_t h = smlal(static_cast<std::int64_t>(p >> 32), static_cast<std::int32_t>(v >> 32), m);  // |h| < 2^62
+  const std::int64_t h =
+      smlal(static_cast<std::int64_t>(p >> 32), static_cast<std::int32_t>(v >> 32), m);  // |h| < 2^62
   const int up = 32 - s;
   // h > INT64_MAX >> up, h < ~(INT64_MAX >> up), compared on the high word: the limit's low word
   // is all ones (its complement's all zeros), so only the high words decide.

@@ -215,16 +215,19 @@ HDDSERVO_INLINE constexpr std::int32_t add_sat32(std::int32_t a, std::int32_t b)
   // wrapped sum of an overflow has the wrong sign: the rail is (r >> 31) ^ 0x80000000.
   if (!__builtin_is_constant_evaluated()) {
     std::int32_t r, t;
-    __asm__(".syntax unified\n\t"
-            "adds %0, %2, %3\n\t"
-            "bvc 1f\n\t"
-            "asrs %0, %0, #31\n\t"
-            "movs %1, #1\n\t"
-            "lsls %1, %1, #31\n\t"
-            "eors %0, %0, %1\n"
-            "1:\n\t"
-            ".syntax divided"
-            : "=&l"(r), "=&l"(t) : "l"(a), "l"(b) : "cc");
+    __asm__(
+        ".syntax unified\n\t"
+        "adds %0, %2, %3\n\t"
+        "bvc 1f\n\t"
+        "asrs %0, %0, #31\n\t"
+        "movs %1, #1\n\t"
+        "lsls %1, %1, #31\n\t"
+        "eors %0, %0, %1\n"
+        "1:\n\t"
+        ".syntax divided"
+        : "=&l"(r), "=&l"(t)
+        : "l"(a), "l"(b)
+        : "cc");
     return r;
   }
 #endif
@@ -243,16 +246,19 @@ HDDSERVO_INLINE constexpr std::int32_t sub_sat32(std::int32_t a, std::int32_t b)
 #if defined(__ARM_ARCH_6M__)
   if (!__builtin_is_constant_evaluated()) {
     std::int32_t r, t;
-    __asm__(".syntax unified\n\t"
-            "subs %0, %2, %3\n\t"
-            "bvc 1f\n\t"
-            "asrs %0, %0, #31\n\t"
-            "movs %1, #1\n\t"
-            "lsls %1, %1, #31\n\t"
-            "eors %0, %0, %1\n"
-            "1:\n\t"
-            ".syntax divided"
-            : "=&l"(r), "=&l"(t) : "l"(a), "l"(b) : "cc");
+    __asm__(
+        ".syntax unified\n\t"
+        "subs %0, %2, %3\n\t"
+        "bvc 1f\n\t"
+        "asrs %0, %0, #31\n\t"
+        "movs %1, #1\n\t"
+        "lsls %1, %1, #31\n\t"
+        "eors %0, %0, %1\n"
+        "1:\n\t"
+        ".syntax divided"
+        : "=&l"(r), "=&l"(t)
+        : "l"(a), "l"(b)
+        : "cc");
     return r;
   }
 #endif

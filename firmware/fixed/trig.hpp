@@ -53,9 +53,9 @@ namespace detail {
 // w = 256 w_h + w_l it is floor((A + floor(B / 2^8)) / 2^8), A = d w_h, B = d w_l + 2^15
 // (d < 2^21: both fit 32 bits): two 32-bit multiplies, the same value.
 HDDSERVO_INLINE constexpr std::int32_t quarter_sin(std::uint32_t position) {
-  const std::uint32_t index = position >> 20;                     // 0..1024
+  const std::uint32_t index = position >> 20;  // 0..1024
   const std::int32_t lo = kQuarterSinTableQ30[index];
-  const std::int32_t d = kQuarterSinTableQ30[index + 1] - lo;     // [0, 2^21) (negative only with w = 0)
+  const std::int32_t d = kQuarterSinTableQ30[index + 1] - lo;  // [0, 2^21) (negative only with w = 0)
   const std::int32_t a = d * static_cast<std::int32_t>((position >> 12) & 0xFFu);
   const std::int32_t b = d * static_cast<std::int32_t>((position >> 4) & 0xFFu) + (1 << 15);
   return lo + ((a + (b >> 8)) >> 8);
@@ -66,8 +66,8 @@ HDDSERVO_INLINE constexpr std::int32_t quarter_sin(std::uint32_t position) {
 // 2^30 - p: 1..2^30), negated in the second half turn.
 HDDSERVO_INLINE constexpr Q32<30> sin_turns(std::uint32_t phase) {
   const std::uint32_t quadrant = phase >> 30;
-  std::uint32_t position = phase & 0x3FFFFFFFu;                  // within the quadrant, 30 bits
-  if (quadrant & 1u) position = 0x40000000u - position;           // mirror: 1..2^30
+  std::uint32_t position = phase & 0x3FFFFFFFu;          // within the quadrant, 30 bits
+  if (quadrant & 1u) position = 0x40000000u - position;  // mirror: 1..2^30
   const std::int32_t value = detail::quarter_sin(position);
   return Q32<30>::from_raw(quadrant >= 2 ? -value : value);
 }

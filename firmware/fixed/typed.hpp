@@ -95,7 +95,7 @@ template <class To, class V>
 concept SameUnit = std::is_same_v<typename To::Dimension, typename V::Dimension>;
 // V is Lo to Hi bits finer than To (the right shift from V's format into To's).
 template <class To, class V, int Lo, int Hi>
-concept CoarserBy = V::kFracBits - To::kFracBits >= Lo && V::kFracBits - To::kFracBits <= Hi;
+concept CoarserBy = V::kFracBits - To::kFracBits >= Lo&& V::kFracBits - To::kFracBits <= Hi;
 // V is already in To's format and unit.
 template <class To, class V>
 concept SameFormat = std::is_same_v<V, WideOf<To>>;
@@ -104,37 +104,31 @@ concept IsQ32 = std::is_same_v<decltype(Q::raw), std::int32_t>;
 
 // round(v / 2^(F - To's format)), ties toward +inf (round_shift): into To's format, still 64-bit.
 template <class To, int F, class D>
-  requires SameUnit<To, Acc64<F, D>> && CoarserBy<To, Acc64<F, D>, 1, 62>
-HDDSERVO_INLINE constexpr WideOf<To> round_to(Acc64<F, D> v) {
+requires SameUnit<To, Acc64<F, D>> && CoarserBy < To, Acc64<F, D>,
+1, 62 > HDDSERVO_INLINE constexpr WideOf<To> round_to(Acc64<F, D> v) {
   return WideOf<To>{round_shift<F - To::kFracBits>(v.raw)};
 }
 
 // floor(v / 2^(F - To's format)) of a 64-bit state (an arithmetic shift): into To's format.
 template <class To, int F, class D>
-  requires SameUnit<To, Q64<F, D>> && CoarserBy<To, Q64<F, D>, 1, 63>
-HDDSERVO_INLINE constexpr WideOf<To> floor_to(Q64<F, D> v) {
-  return WideOf<To>{v.raw >> (F - To::kFracBits)};
-}
+requires SameUnit<To, Q64<F, D>> && CoarserBy < To, Q64<F, D>,
+1, 63 > HDDSERVO_INLINE constexpr WideOf<To> floor_to(Q64<F, D> v) { return WideOf<To>{v.raw >> (F - To::kFracBits)}; }
 
 // v saturated to the 32-bit To (saturate_to_int32); v must be in To's format and unit already.
 template <class To, int F, class D>
-  requires IsQ32<To> && SameFormat<To, Acc64<F, D>>
-HDDSERVO_INLINE constexpr To narrow_sat(Acc64<F, D> v) {
+requires IsQ32<To> && SameFormat<To, Acc64<F, D>> HDDSERVO_INLINE constexpr To narrow_sat(Acc64<F, D> v) {
   return To::from_raw(saturate_to_int32(v.raw));
 }
 
 // round_to, then narrow_sat: sat32(round_shift<F - To's format>(v)).
 template <class To, int F, class D>
-  requires IsQ32<To> && SameUnit<To, Acc64<F, D>> && CoarserBy<To, Acc64<F, D>, 1, 62>
-HDDSERVO_INLINE constexpr To round_sat(Acc64<F, D> v) {
-  return narrow_sat<To>(round_to<To>(v));
-}
+requires IsQ32<To> && SameUnit<To, Acc64<F, D>> && CoarserBy < To, Acc64<F, D>,
+1, 62 > HDDSERVO_INLINE constexpr To round_sat(Acc64<F, D> v) { return narrow_sat<To>(round_to<To>(v)); }
 
 // v as To without a range check (a truncating cast for a Q32 To): for values the call site has
 // shown to fit (it says why). A Q64 To takes the value unchanged.
 template <class To, int F, class D>
-  requires SameFormat<To, Acc64<F, D>>
-HDDSERVO_INLINE constexpr To narrow_in_range(Acc64<F, D> v) {
+requires SameFormat<To, Acc64<F, D>> HDDSERVO_INLINE constexpr To narrow_in_range(Acc64<F, D> v) {
   if constexpr (IsQ32<To>) {
     return To::from_raw(static_cast<std::int32_t>(v.raw));
   } else {
@@ -145,8 +139,8 @@ HDDSERVO_INLINE constexpr To narrow_in_range(Acc64<F, D> v) {
 // round(v / 2^(F - To's format)) within 32 bits, (raw + half) >> shift: raw + half must not
 // overflow (v.raw <= INT32_MAX - half; the call site bounds it).
 template <class To, int F, class D>
-  requires IsQ32<To> && SameUnit<To, Q32<F, D>> && CoarserBy<To, Q32<F, D>, 1, 30>
-HDDSERVO_INLINE constexpr To round_narrow32(Q32<F, D> v) {
+requires IsQ32<To> && SameUnit<To, Q32<F, D>> && CoarserBy < To, Q32<F, D>,
+1, 30 > HDDSERVO_INLINE constexpr To round_narrow32(Q32<F, D> v) {
   constexpr int kShift = F - To::kFracBits;
   return To::from_raw((v.raw + (1 << (kShift - 1))) >> kShift);
 }
@@ -184,8 +178,7 @@ HDDSERVO_INLINE constexpr T clamp_symmetric(T v, T limit) {
 
 // 1 in the format of Q.
 template <class Q>
-  requires IsQ32<Q> && (Q::kFracBits >= 0 && Q::kFracBits <= 30)
-HDDSERVO_INLINE constexpr Q one() {
+requires IsQ32<Q> &&(Q::kFracBits >= 0 && Q::kFracBits <= 30) HDDSERVO_INLINE constexpr Q one() {
   return Q::from_raw(std::int32_t{1} << Q::kFracBits);
 }
 

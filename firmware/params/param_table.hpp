@@ -20,8 +20,8 @@ using fixed::operator""_dec;
 // Stable ids: they are the CAN protocol's parameter numbers. Never renumber; append.
 enum class ParamId : std::uint16_t {
   // Loop mode and reference
-  controller = 1,        // 0 off (zero current), 1 PID, 2 adaptive NN, 3 PID + feedforward, 4 PID + DOB
-  ref_type = 10,         // 0 constant (offset only), 1 sine, 2 square wave
+  controller = 1,  // 0 off (zero current), 1 PID, 2 adaptive NN, 3 PID + feedforward, 4 PID + DOB
+  ref_type = 10,   // 0 constant (offset only), 1 sine, 2 square wave
   ref_amplitude = 11,
   ref_freq = 12,
   ref_offset = 13,
@@ -38,8 +38,8 @@ enum class ParamId : std::uint16_t {
   nn_sigma_w = 29,
   nn_boundary_layer = 30,
   nn_phi_max = 31,
-  nn_freeze = 32,         // ablations (docs/benchmark.md): estimates held at zero
-  nn_k_c = 33,            // friction learning (docs/control.md, issue 11)
+  nn_freeze = 32,  // ablations (docs/benchmark.md): estimates held at zero
+  nn_k_c = 33,     // friction learning (docs/control.md, issue 11)
   nn_coulomb_layer = 34,
   nn_k_theta = 35,
   nn_theta_gate = 36,
@@ -78,9 +78,9 @@ enum ParamFlags : std::uint8_t {
 
 struct ParamInfo {
   ParamId id;
-  std::string_view name;   // as typed in servoctl and parameter files
-  std::string_view unit;   // the user unit of the real value
-  std::int8_t frac_bits;   // value = raw * 2^-frac_bits
+  std::string_view name;  // as typed in servoctl and parameter files
+  std::string_view unit;  // the user unit of the real value
+  std::int8_t frac_bits;  // value = raw * 2^-frac_bits
   std::int32_t min_raw;
   std::int32_t max_raw;
   std::int32_t default_raw;
@@ -90,8 +90,8 @@ struct ParamInfo {
 
 namespace detail {
 consteval ParamInfo quantity(ParamId id, std::string_view name, std::string_view unit, int frac_bits,
-                             fixed::Decimal min, fixed::Decimal max, fixed::Decimal def,
-                             std::string_view help, std::uint8_t flags = kFlagNone) {
+                             fixed::Decimal min, fixed::Decimal max, fixed::Decimal def, std::string_view help,
+                             std::uint8_t flags = kFlagNone) {
   return ParamInfo{id,
                    name,
                    unit,
@@ -102,8 +102,8 @@ consteval ParamInfo quantity(ParamId id, std::string_view name, std::string_view
                    flags,
                    help};
 }
-consteval ParamInfo choice(ParamId id, std::string_view name, std::int32_t min, std::int32_t max,
-                           std::int32_t def, std::string_view help) {
+consteval ParamInfo choice(ParamId id, std::string_view name, std::int32_t min, std::int32_t max, std::int32_t def,
+                           std::string_view help) {
   return ParamInfo{id, name, "", 0, min, max, def, kFlagEnum, help};
 }
 }  // namespace detail
@@ -112,7 +112,8 @@ consteval ParamInfo choice(ParamId id, std::string_view name, std::int32_t min, 
 // docs/control.md explain each default. The paper's printed gains are discussed there too.
 inline constexpr auto kParamTable = std::to_array<ParamInfo>({
     detail::choice(ParamId::controller, "controller", 0, 4, 2,
-                   "0 off (zero current), 1 PID, 2 adaptive NN, 3 PID + feedforward (pid_ff), 4 PID + disturbance observer (pid_dob)"),
+                   "0 off (zero current), 1 PID, 2 adaptive NN, 3 PID + feedforward (pid_ff), 4 PID + disturbance "
+                   "observer (pid_dob)"),
     detail::choice(ParamId::ref_type, "ref_type", 0, 2, 1, "0 constant x_d = offset, 1 sine, 2 square wave"),
     detail::quantity(ParamId::ref_amplitude, "ref_amplitude", "um", 24, 0_dec, 50_dec, 2_dec,
                      "A: sine x_d = offset + A sin(pi f t); square wave between offset and offset + A"),
@@ -126,10 +127,8 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
                      "k of -k r, eq. (13): sets the crossover of the linear part"),
     detail::quantity(ParamId::nn_k_sigma, "nn_k_sigma", "V*s^3/um^3", 50, 0_dec, 1.9e-6_dec, 2.8e-10_dec,
                      "k_sigma of eq. (15)"),
-    detail::quantity(ParamId::nn_k_m, "nn_k_m", "V*s^4/um^3", 70, 0_dec, 1.8e-12_dec, 7e-16_dec,
-                     "k_m of eq. (16)"),
-    detail::quantity(ParamId::nn_k_phi, "nn_k_phi", "V/um", 40, 0_dec, 1.9e-3_dec, 0_dec,
-                     "k_phi of eq. (17)"),
+    detail::quantity(ParamId::nn_k_m, "nn_k_m", "V*s^4/um^3", 70, 0_dec, 1.8e-12_dec, 7e-16_dec, "k_m of eq. (16)"),
+    detail::quantity(ParamId::nn_k_phi, "nn_k_phi", "V/um", 40, 0_dec, 1.9e-3_dec, 0_dec, "k_phi of eq. (17)"),
     detail::quantity(ParamId::nn_sigma_sigma, "nn_sigma_sigma", "um^2/s^3", 0, 0_dec, 2e9_dec, 3.6e8_dec,
                      "sigma_sigma of eq. (15), leakage"),
     detail::quantity(ParamId::nn_sigma_m, "nn_sigma_m", "um^2/s^4", -20, 0_dec, 2.2e15_dec, 1.4e14_dec,
@@ -145,7 +144,8 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
     detail::quantity(ParamId::nn_phi_max, "nn_phi_max", "V", 27, 0_dec, 15_dec, 0_dec,
                      "phi^ is projected onto [0, phi_max] (not in the paper; 0: the DAC range)"),
     detail::choice(ParamId::nn_freeze, "nn_freeze", 0, 63, 0,
-                   "ablation: estimates held at zero, a bit mask: 1 m^, 2 sigma^, 4 phi^, 8 W^, 16 c^, 32 theta^ (63 all; 0 none)"),
+                   "ablation: estimates held at zero, a bit mask: 1 m^, 2 sigma^, 4 phi^, 8 W^, 16 c^, 32 theta^ (63 "
+                   "all; 0 none)"),
     detail::quantity(ParamId::nn_k_c, "nn_k_c", "V/um", 40, 0_dec, 1.9e-3_dec, 3e-4_dec,
                      "k_c: the Coulomb level c^ learns by -k_c r psi (not in the paper; 0: off)"),
     detail::quantity(ParamId::nn_coulomb_layer, "nn_coulomb_layer", "um/s", 14, 1_dec, 1e5_dec, 50_dec,
@@ -163,7 +163,8 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
     detail::quantity(ParamId::rbf_v_max, "rbf_v_max", "um/s", 14, -1e5_dec, 1e5_dec, 4000_dec, "last dx centre"),
     detail::quantity(ParamId::rbf_width_x, "rbf_width_x", "um", 24, 0.01_dec, 100_dec, 2.5_dec,
                      "b_x of s = exp(-((x - c_x)/b_x)^2 - ((dx - c_v)/b_v)^2)"),
-    detail::quantity(ParamId::rbf_width_v, "rbf_width_v", "um/s", 14, 1_dec, 1e5_dec, 2000_dec, "b_v (see rbf_width_x)"),
+    detail::quantity(ParamId::rbf_width_v, "rbf_width_v", "um/s", 14, 1_dec, 1e5_dec, 2000_dec,
+                     "b_v (see rbf_width_x)"),
 
     detail::quantity(ParamId::velocity_cutoff, "velocity_cutoff", "Hz", 16, 10_dec, 4000_dec, 2000_dec,
                      "corner of the first-order low-pass on the position difference"),
@@ -239,27 +240,29 @@ constexpr ParamSet default_params() {
 }
 
 // Reason codes for a refused parameter access; shared with the CAN protocol's acknowledgements.
-enum class [[nodiscard]] ParamStatus : std::uint8_t {
-  ok = 0,
-  unknown_id = 1,
-  out_of_range = 2,
-  read_only = 3,
-  wrong_state = 4,
-  locked = 5,
-  malformed = 6,
-  inconsistent = 7,  // each value in range, but the set as a whole is not usable (see the detail)
+enum class [[nodiscard]] ParamStatus : std::uint8_t{
+    ok = 0,           unknown_id = 1, out_of_range = 2, read_only = 3, wrong_state = 4, locked = 5, malformed = 6,
+    inconsistent = 7,  // each value in range, but the set as a whole is not usable (see the detail)
 };
 
 constexpr std::string_view to_string(ParamStatus s) {
   switch (s) {
-    case ParamStatus::ok: return "ok";
-    case ParamStatus::unknown_id: return "unknown parameter id";
-    case ParamStatus::out_of_range: return "value outside [min, max]";
-    case ParamStatus::read_only: return "read-only parameter";
-    case ParamStatus::wrong_state: return "not allowed in the current state";
-    case ParamStatus::locked: return "drive is locked";
-    case ParamStatus::malformed: return "malformed request";
-    case ParamStatus::inconsistent: return "parameter set is inconsistent";
+    case ParamStatus::ok:
+      return "ok";
+    case ParamStatus::unknown_id:
+      return "unknown parameter id";
+    case ParamStatus::out_of_range:
+      return "value outside [min, max]";
+    case ParamStatus::read_only:
+      return "read-only parameter";
+    case ParamStatus::wrong_state:
+      return "not allowed in the current state";
+    case ParamStatus::locked:
+      return "drive is locked";
+    case ParamStatus::malformed:
+      return "malformed request";
+    case ParamStatus::inconsistent:
+      return "parameter set is inconsistent";
   }
   return "unknown status";
 }

@@ -41,14 +41,12 @@ struct [[nodiscard]] LoadResult {
   LoadStatus status = LoadStatus::defaults_no_valid_slot;
   std::uint32_t generation = 0;  // of the loaded slot; 0 with defaults
   params::ParamSet set = params::default_params();
-  SlotInfo slot[2]{};            // what each slot held (A, B)
+  SlotInfo slot[2]{};  // what each slot held (A, B)
   constexpr bool from_flash() const {
     return status == LoadStatus::loaded_slot_a || status == LoadStatus::loaded_slot_b;
   }
   constexpr Slot loaded_slot() const {
-    return status == LoadStatus::loaded_slot_a ? Slot::a
-           : status == LoadStatus::loaded_slot_b ? Slot::b
-                                                 : Slot::none;
+    return status == LoadStatus::loaded_slot_a ? Slot::a : status == LoadStatus::loaded_slot_b ? Slot::b : Slot::none;
   }
 };
 
@@ -260,7 +258,8 @@ class ParamStore {
     crc.add_word(hw[1]);
     for (std::uint32_t w = 0; w < payload_words; ++w) {
       std::uint64_t v;
-      if (flash_.read(base + (kHeaderWords + w) * hal::kWordBytes, &v, 1) != hal::FlashStatus::ok) return read_error(info);
+      if (flash_.read(base + (kHeaderWords + w) * hal::kWordBytes, &v, 1) != hal::FlashStatus::ok)
+        return read_error(info);
       crc.add_word(v);
       if (current) {
         const std::size_t k = 2u * w;

@@ -94,8 +94,7 @@ struct SlotHeader {
   }
   // This firmware's format and table.
   constexpr bool current() const {
-    return magic == kSlotMagic && version == kFormatVersion && count == params::kParamCount &&
-           table_hash == kTableHash;
+    return magic == kSlotMagic && version == kFormatVersion && count == params::kParamCount && table_hash == kTableHash;
   }
 };
 

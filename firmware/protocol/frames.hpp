@@ -32,7 +32,7 @@ inline constexpr std::uint32_t kFunctionMask = 0x780;
 constexpr std::uint32_t frame_id(std::uint32_t base, std::uint8_t node) { return base + node; }
 constexpr bool valid_node(std::uint8_t node) { return node >= 1 && node <= kMaxNodeId; }
 
-enum class [[nodiscard]] DecodeError : std::uint8_t { none = 0, wrong_length = 1, bad_value = 2 };
+enum class [[nodiscard]] DecodeError : std::uint8_t{none = 0, wrong_length = 1, bad_value = 2};
 
 // --- SAMPLE -----------------------------------------------------------------------------------
 enum SampleFlags : std::uint8_t {
@@ -62,10 +62,11 @@ constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, Sample
 
 // --- COMMAND ----------------------------------------------------------------------------------
 enum CommandStatus : std::uint8_t {
-  kStatusModeMask = 0x03,       // 0 off, 1 PID, 2 adaptive NN, 3 a benchmark baseline (pid_ff or pid_dob: HEARTBEAT says which)
-  kStatusAdcOverRange = 0x04,   // latched fault
-  kStatusSampleMissed = 0x08,   // a gap in the sample indices since the last command
-  kStatusSafeZero = 0x10,       // samples stopped: the DAC was driven to zero
+  kStatusModeMask =
+      0x03,  // 0 off, 1 PID, 2 adaptive NN, 3 a benchmark baseline (pid_ff or pid_dob: HEARTBEAT says which)
+  kStatusAdcOverRange = 0x04,  // latched fault
+  kStatusSampleMissed = 0x08,  // a gap in the sample indices since the last command
+  kStatusSafeZero = 0x10,      // samples stopped: the DAC was driven to zero
 };
 // The controller (app::ControllerMode: 0 off, 1 PID, 2 NN, 3 pid_ff, 4 pid_dob) in the two mode
 // bits of the COMMAND status and the FAULT flags: the baselines share 3.
@@ -74,7 +75,7 @@ constexpr std::uint8_t status_mode(std::uint8_t controller_mode) {
 }
 
 struct CommandFrame {
-  std::uint32_t index = 0;      // the SAMPLE this command answers
+  std::uint32_t index = 0;  // the SAMPLE this command answers
   std::int16_t dac_code = 0;
   std::uint8_t status = 0;
   std::uint8_t generation = 0;  // low byte of the parameter commit generation
@@ -98,14 +99,14 @@ constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, Comman
 // --- FAULT ------------------------------------------------------------------------------------
 enum FaultCode : std::uint8_t {
   kFaultCleared = 0,
-  kFaultSamplesStopped = 1,   // no SAMPLE for the hold limit: DAC at zero
-  kFaultSampleSequence = 2,   // stale, duplicate or out-of-order indices seen (counted)
+  kFaultSamplesStopped = 1,  // no SAMPLE for the hold limit: DAC at zero
+  kFaultSampleSequence = 2,  // stale, duplicate or out-of-order indices seen (counted)
   kFaultAdcOverRangeCode = 3,
 };
 struct FaultFrame {
   std::uint8_t code = 0;
-  std::uint8_t flags = 0;             // the COMMAND status bits at the time
-  std::uint16_t missed_samples = 0;   // saturating count
+  std::uint8_t flags = 0;            // the COMMAND status bits at the time
+  std::uint16_t missed_samples = 0;  // saturating count
   std::uint32_t last_index = 0;
   constexpr bool operator==(const FaultFrame&) const = default;
 };

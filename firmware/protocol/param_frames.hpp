@@ -5,9 +5,12 @@
 //
 //   request                                   response (byte 0 = command | 0x80, byte 1 = seq, byte 2 = status)
 //   01 GET_INFO  seq                          81 seq st count(u8) generation(u32)
-//   03 STATE     seq which                    83 seq st arg data              which 0: arg = StateFlags, data = generation
-//                                                                             (32: the lock's key is the published development key)
-//                                                                             which 1: arg = LoadStatus at boot (FF: no storage), data = its generation
+//   03 STATE     seq which                    83 seq st arg data              which 0: arg = StateFlags, data =
+//   generation
+//                                                                             (32: the lock's key is the published
+//                                                                             development key) which 1: arg =
+//                                                                             LoadStatus at boot (FF: no storage), data
+//                                                                             = its generation
 //   02 DESCRIBE  seq index field              82 seq st index data(4)        field: see DescribeField
 //   10 READ      seq id which(0 act, 1 stg)   90 seq st id value(i32)
 //   11 WRITE     seq id value(i32) 00         91 seq st id value(i32)        stages; the active set is untouched
@@ -15,12 +18,16 @@
 //   13 ROLLBACK  seq                          93 seq st 00 generation(u32)   back to the set before the last commit
 //   14 DISCARD   seq                          94 seq st 00 generation(u32)   staged := active
 //   15 SAVE      seq                          95 seq st slot generation(u32)  the active set into non-volatile storage
-//                                             failed: st 04 wrong_state, arg = SaveStatus (FF: no storage), data = FlashStatus
-//   16 LOAD      seq                          96 seq st load generation(u32)  staged := the stored set; COMMIT applies it
-//                                             load = LoadStatus (0/1 slot A/B); nothing loadable: st 04, staged untouched
-//   17 DEFAULTS  seq                          97 seq st 00 generation(u32)   staged := the table defaults; COMMIT applies it
-//   20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1 run, 2 reset)
-//   anything else                             80 seq 06 (malformed)          so a host newer than the drive is told
+//                                             failed: st 04 wrong_state, arg = SaveStatus (FF: no storage), data =
+//                                             FlashStatus
+//   16 LOAD      seq                          96 seq st load generation(u32)  staged := the stored set; COMMIT applies
+//   it
+//                                             load = LoadStatus (0/1 slot A/B); nothing loadable: st 04, staged
+//                                             untouched
+//   17 DEFAULTS  seq                          97 seq st 00 generation(u32)   staged := the table defaults; COMMIT
+//   applies it 20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1
+//   run, 2 reset) anything else                             80 seq 06 (malformed)          so a host newer than the
+//   drive is told
 //
 // e.g. stage nn_lambda (id 20) = 600.0 (Q16: 0x02580000) and commit it on node 1:
 //   cansend vcan0 601#1101140000580200 ; cansend vcan0 601#1202
@@ -75,11 +82,11 @@ inline constexpr std::uint8_t kMaxNameChunks = 8;  // names and units up to 32 c
 
 // STATE which = 0: flags in arg.
 enum StateFlags : std::uint8_t {
-  kStateStagedChanges = 1,  // writes, LOAD or DEFAULTS staged and not yet committed
-  kStateCommitPending = 2,  // a commit waits for the next sample boundary
-  kStateWriteLock = 4,      // a write lock is fitted
-  kStateUnlocked = 8,       // ... and the drive is unlocked now
-  kStateStorage = 16,       // non-volatile storage is fitted (SAVE / LOAD work)
+  kStateStagedChanges = 1,    // writes, LOAD or DEFAULTS staged and not yet committed
+  kStateCommitPending = 2,    // a commit waits for the next sample boundary
+  kStateWriteLock = 4,        // a write lock is fitted
+  kStateUnlocked = 8,         // ... and the drive is unlocked now
+  kStateStorage = 16,         // non-volatile storage is fitted (SAVE / LOAD work)
   kStateDevelopmentKey = 32,  // the write lock's key is the published development key: a bench
                               // drive anyone can unlock (docs/security.md)
 };
@@ -92,9 +99,9 @@ enum AdaptationMode : std::uint8_t { kAdaptationFreeze = 0, kAdaptationRun = 1, 
 struct ParamRequest {
   ParamCommand command = ParamCommand::get_info;
   std::uint8_t seq = 0;
-  std::uint8_t arg0 = 0;  // id, index or `what`
-  std::uint8_t arg1 = 0;  // which, field or `value` (READ / DESCRIBE / MODE)
-  std::int32_t value = 0; // WRITE
+  std::uint8_t arg0 = 0;   // id, index or `what`
+  std::uint8_t arg1 = 0;   // which, field or `value` (READ / DESCRIBE / MODE)
+  std::int32_t value = 0;  // WRITE
   constexpr bool operator==(const ParamRequest&) const = default;
 };
 
@@ -102,8 +109,8 @@ struct ParamResponse {
   std::uint8_t command = 0;  // request command | 0x80
   std::uint8_t seq = 0;
   params::ParamStatus status = params::ParamStatus::ok;
-  std::uint8_t arg = 0;      // id, index, count, bad id or `what`
-  std::uint32_t data = 0;    // value, generation or describe data
+  std::uint8_t arg = 0;    // id, index, count, bad id or `what`
+  std::uint32_t data = 0;  // value, generation or describe data
   constexpr bool operator==(const ParamResponse&) const = default;
 };
 
@@ -129,18 +136,30 @@ constexpr bool known_command(std::uint8_t c) {
 // Length each request needs: shorter is malformed; bytes past it must be zero.
 constexpr std::uint8_t request_length(ParamCommand c) {
   switch (c) {
-    case ParamCommand::get_info: return 2;
-    case ParamCommand::describe: return 4;
-    case ParamCommand::state: return 3;
-    case ParamCommand::read: return 4;
-    case ParamCommand::write: return 7;
-    case ParamCommand::commit: return 2;
-    case ParamCommand::rollback: return 2;
-    case ParamCommand::discard: return 2;
-    case ParamCommand::save: return 2;
-    case ParamCommand::load: return 2;
-    case ParamCommand::defaults: return 2;
-    case ParamCommand::mode: return 4;
+    case ParamCommand::get_info:
+      return 2;
+    case ParamCommand::describe:
+      return 4;
+    case ParamCommand::state:
+      return 3;
+    case ParamCommand::read:
+      return 4;
+    case ParamCommand::write:
+      return 7;
+    case ParamCommand::commit:
+      return 2;
+    case ParamCommand::rollback:
+      return 2;
+    case ParamCommand::discard:
+      return 2;
+    case ParamCommand::save:
+      return 2;
+    case ParamCommand::load:
+      return 2;
+    case ParamCommand::defaults:
+      return 2;
+    case ParamCommand::mode:
+      return 4;
   }
   return 8;
 }
@@ -158,7 +177,8 @@ constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, ParamR
     if (in[i] != 0) return DecodeError::bad_value;
   r.command = command;
   r.arg0 = need > 2 ? in[2] : 0;
-  r.arg1 = (command == ParamCommand::describe || command == ParamCommand::read || command == ParamCommand::mode) ? in[3] : 0;
+  r.arg1 =
+      (command == ParamCommand::describe || command == ParamCommand::read || command == ParamCommand::mode) ? in[3] : 0;
   r.value = command == ParamCommand::write ? get_i32(in + 3) : 0;
   return DecodeError::none;
 }

@@ -1,8 +1,8 @@
 // Telemetry and capture over CAN (docs/telemetry.md): the signals, the frames and the commands.
 //
 //   id            dir          len  frame        rate                         content
-//   0x380 + node  fw -> host     8  TELEMETRY    per decimated sample, 1+S    seq u16, signal u8, index low byte, value i32
-//   0x480 + node  fw -> host     8  CAPTURE      on upload request            sample u16, signal u8, 00, value i32
+//   0x380 + node  fw -> host     8  TELEMETRY    per decimated sample, 1+S    seq u16, signal u8, index low byte, value
+//   i32 0x480 + node  fw -> host     8  CAPTURE      on upload request            sample u16, signal u8, 00, value i32
 //
 // Both carry one 32-bit value of one signal; byte 2 names the signal (a DBC multiplexer), so every
 // frame is self-describing. TELEMETRY: per decimated sample k a group of 1 + S frames, the sample
@@ -49,17 +49,17 @@ inline constexpr std::uint8_t kTelemetryFrameLength = 8;
 
 // --- signals -----------------------------------------------------------------------------------
 enum class Signal : std::uint8_t {
-  k = 0,          // sample index (u32), always first in a telemetry group
-  e = 1,          // Q24 um
-  x = 2,          // Q24 um
-  x_d = 3,        // Q24 um
-  u = 4,          // Q27 V (after saturation)
-  sigma_hat = 5,  // high word of Q64<70>: Q38 V s/um
-  m_hat = 6,      // high word of Q64<83>: Q51 V s^2/um
-  phi_hat = 7,    // high word of Q64<59>: Q27 V
-  w_hat_max = 8,  // max_i |W_hat_i|, high words: Q27 V (formed in the background: telemetry only)
-  faults = 9,     // app::FaultFlags (u8)
-  generation = 10,// commit generation (u32)
+  k = 0,            // sample index (u32), always first in a telemetry group
+  e = 1,            // Q24 um
+  x = 2,            // Q24 um
+  x_d = 3,          // Q24 um
+  u = 4,            // Q27 V (after saturation)
+  sigma_hat = 5,    // high word of Q64<70>: Q38 V s/um
+  m_hat = 6,        // high word of Q64<83>: Q51 V s^2/um
+  phi_hat = 7,      // high word of Q64<59>: Q27 V
+  w_hat_max = 8,    // max_i |W_hat_i|, high words: Q27 V (formed in the background: telemetry only)
+  faults = 9,       // app::FaultFlags (u8)
+  generation = 10,  // commit generation (u32)
 };
 inline constexpr std::uint8_t kSignalCount = 11;
 // Signals a mask may select (bit i = signal i; bit 0, k, is implicit in telemetry and in capture).
@@ -69,7 +69,7 @@ inline constexpr std::uint16_t kCapturableMask = static_cast<std::uint16_t>(kSel
 
 struct SignalInfo {
   std::string_view name;
-  std::string_view unit;         // of value = raw * 2^-frac_bits
+  std::string_view unit;  // of value = raw * 2^-frac_bits
   std::int8_t frac_bits;
   bool is_signed;
 };
@@ -114,7 +114,8 @@ constexpr std::uint32_t stream_budget_frames_per_s(std::uint32_t bit_rate_bps = 
 constexpr std::uint32_t min_stream_decimation(std::uint32_t frames_per_group, std::uint32_t budget_frames_per_s) {
   if (budget_frames_per_s == 0) return 0xFFFFFFFFu;
   if (frames_per_group > 1u + kSignalCount) return 0xFFFFFFFFu;  // no such group
-  const std::uint32_t rate = frames_per_group * kStreamSampleRate_Hz;  // <= 120000: 32-bit (no 64-bit divide on the M0+)
+  const std::uint32_t rate =
+      frames_per_group * kStreamSampleRate_Hz;  // <= 120000: 32-bit (no 64-bit divide on the M0+)
   return rate / budget_frames_per_s + (rate % budget_frames_per_s != 0 ? 1u : 0u);
 }
 static_assert(stream_budget_frames_per_s() == 3703);
@@ -123,10 +124,10 @@ static_assert(min_stream_decimation(3, stream_budget_frames_per_s()) == 9);
 
 // --- TELEMETRY and CAPTURE data frames ---------------------------------------------------------
 struct ValueFrame {
-  std::uint16_t seq = 0;     // TELEMETRY: frame sequence; CAPTURE: sample offset in the capture
+  std::uint16_t seq = 0;  // TELEMETRY: frame sequence; CAPTURE: sample offset in the capture
   Signal signal = Signal::k;
-  std::uint8_t tag = 0;      // TELEMETRY: low byte of the sample index; CAPTURE: 0
-  std::int32_t value = 0;    // raw
+  std::uint8_t tag = 0;    // TELEMETRY: low byte of the sample index; CAPTURE: 0
+  std::int32_t value = 0;  // raw
   constexpr bool operator==(const ValueFrame&) const = default;
 };
 
@@ -156,7 +157,9 @@ enum class TelemetryCommand : std::uint8_t {
 };
 inline constexpr std::uint8_t kTelemetryCommandFirst = 0x30;
 inline constexpr std::uint8_t kTelemetryCommandLast = 0x3F;
-constexpr bool is_telemetry_command(std::uint8_t c) { return c >= kTelemetryCommandFirst && c <= kTelemetryCommandLast; }
+constexpr bool is_telemetry_command(std::uint8_t c) {
+  return c >= kTelemetryCommandFirst && c <= kTelemetryCommandLast;
+}
 
 enum class Trigger : std::uint8_t {
   now = 0,      // the next sample (the command itself is the trigger)
@@ -171,11 +174,11 @@ enum class CaptureState : std::uint8_t { idle = 0, armed = 1, recording = 2, don
 struct TelemetryRequest {
   TelemetryCommand command = TelemetryCommand::stream_stop;
   std::uint8_t seq = 0;
-  std::uint16_t a = 0;      // mask (START, ARM) or first sample (UPLOAD)
-  std::uint16_t b = 0;      // decimation (START), samples (ARM) or count (UPLOAD)
-  std::uint8_t trigger = 0; // ARM
-  std::uint8_t signal = 0;  // ARM: the trigger signal
-  std::int32_t level = 0;   // LEVEL
+  std::uint16_t a = 0;       // mask (START, ARM) or first sample (UPLOAD)
+  std::uint16_t b = 0;       // decimation (START), samples (ARM) or count (UPLOAD)
+  std::uint8_t trigger = 0;  // ARM
+  std::uint8_t signal = 0;   // ARM: the trigger signal
+  std::int32_t level = 0;    // LEVEL
   constexpr bool operator==(const TelemetryRequest&) const = default;
 };
 
@@ -196,10 +199,14 @@ constexpr bool known_telemetry_command(std::uint8_t c) {
 
 constexpr std::uint8_t request_length(TelemetryCommand c) {
   switch (c) {
-    case TelemetryCommand::stream_start: return 6;
-    case TelemetryCommand::capture_arm: return 8;
-    case TelemetryCommand::capture_level: return 6;
-    case TelemetryCommand::capture_upload: return 6;
+    case TelemetryCommand::stream_start:
+      return 6;
+    case TelemetryCommand::capture_arm:
+      return 8;
+    case TelemetryCommand::capture_level:
+      return 6;
+    case TelemetryCommand::capture_upload:
+      return 6;
     case TelemetryCommand::stream_stop:
     case TelemetryCommand::capture_status:
     case TelemetryCommand::capture_index:
@@ -272,7 +279,8 @@ constexpr void encode(const TelemetryResponse& r, std::uint8_t* out) {
 }
 constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, TelemetryResponse& r) {
   if (length != 8) return DecodeError::wrong_length;
-  if ((in[0] & kTelemetryResponseFlag) == 0 || !is_telemetry_command(static_cast<std::uint8_t>(in[0] & ~kTelemetryResponseFlag)) ||
+  if ((in[0] & kTelemetryResponseFlag) == 0 ||
+      !is_telemetry_command(static_cast<std::uint8_t>(in[0] & ~kTelemetryResponseFlag)) ||
       in[2] > static_cast<std::uint8_t>(params::ParamStatus::inconsistent))
     return DecodeError::bad_value;
   r = TelemetryResponse{in[0], in[1], static_cast<params::ParamStatus>(in[2]), in[3], get_u32(in + 4)};

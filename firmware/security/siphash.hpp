@@ -67,8 +67,8 @@ struct SipState {
 
 // SipHash-2-4 of data[0..length) under key; the tag as a number (its bytes are little-endian).
 constexpr std::uint64_t siphash24(const SipKey& key, const std::uint8_t* data, std::size_t length) {
-  detail::SipState s{key.k0 ^ 0x736f6d6570736575ULL, key.k1 ^ 0x646f72616e646f6dULL,
-                     key.k0 ^ 0x6c7967656e657261ULL, key.k1 ^ 0x7465646279746573ULL};
+  detail::SipState s{key.k0 ^ 0x736f6d6570736575ULL, key.k1 ^ 0x646f72616e646f6dULL, key.k0 ^ 0x6c7967656e657261ULL,
+                     key.k1 ^ 0x7465646279746573ULL};
   const std::size_t full = length - (length % 8u);
   for (std::size_t i = 0; i < full; i += 8) s.compress(load_le64(data + i));
   // Last word: the remaining 0..7 bytes, zero padded, with length mod 256 in the top byte.

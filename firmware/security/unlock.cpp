@@ -78,7 +78,9 @@ std::uint64_t UnlockSession::elapsed(std::uint64_t now_ms, std::uint64_t since_m
 std::uint64_t UnlockSession::backoff_for(std::uint8_t failures) const {
   // failures >= max_failures here; doubling per failure beyond the threshold, capped.
   std::uint64_t t = config_.backoff_ms;
-  for (unsigned extra = static_cast<unsigned>(failures - config_.max_failures); extra > 0 && t < config_.backoff_max_ms; --extra) t *= 2;
+  for (unsigned extra = static_cast<unsigned>(failures - config_.max_failures); extra > 0 && t < config_.backoff_max_ms;
+       --extra)
+    t *= 2;
   return t < config_.backoff_max_ms ? t : config_.backoff_max_ms;
 }
 

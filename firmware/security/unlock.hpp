@@ -128,28 +128,32 @@ struct UnlockConfig {
 };
 
 // Outcome of a challenge request or a response; docs/security.md lists the wire codes.
-enum class [[nodiscard]] UnlockResult : std::uint8_t {
-  ok = 0,
-  not_ready = 1,          // begin() not called or failed: the epoch counter is not persisted
-  backing_off = 2,        // too many failures: no challenge until retry_after_ms() is 0
-  bad_purpose = 3,        // unknown purpose byte
-  no_challenge = 4,       // nothing outstanding: never asked, already answered, or replaced
-  challenge_expired = 5,  // answered after challenge_lifetime_ms
-  wrong_response = 6,     // the MAC does not match (counted towards the back-off)
-  exhausted = 7,          // counter space used up and a new epoch could not be persisted
+enum class [[nodiscard]] UnlockResult : std::uint8_t{
+    ok = 0,
+    not_ready = 1,          // begin() not called or failed: the epoch counter is not persisted
+    backing_off = 2,        // too many failures: no challenge until retry_after_ms() is 0
+    bad_purpose = 3,        // unknown purpose byte
+    no_challenge = 4,       // nothing outstanding: never asked, already answered, or replaced
+    challenge_expired = 5,  // answered after challenge_lifetime_ms
+    wrong_response = 6,     // the MAC does not match (counted towards the back-off)
+    exhausted = 7,          // counter space used up and a new epoch could not be persisted
 };
 
 // The parameter protocol's status for an unlock outcome (the detail travels beside it).
 constexpr params::ParamStatus to_param_status(UnlockResult r) {
   switch (r) {
-    case UnlockResult::ok: return params::ParamStatus::ok;
-    case UnlockResult::bad_purpose: return params::ParamStatus::malformed;
+    case UnlockResult::ok:
+      return params::ParamStatus::ok;
+    case UnlockResult::bad_purpose:
+      return params::ParamStatus::malformed;
     case UnlockResult::not_ready:
     case UnlockResult::backing_off:
-    case UnlockResult::exhausted: return params::ParamStatus::wrong_state;
+    case UnlockResult::exhausted:
+      return params::ParamStatus::wrong_state;
     case UnlockResult::no_challenge:
     case UnlockResult::challenge_expired:
-    case UnlockResult::wrong_response: return params::ParamStatus::locked;
+    case UnlockResult::wrong_response:
+      return params::ParamStatus::locked;
   }
   return params::ParamStatus::locked;
 }

@@ -4,8 +4,10 @@
 // below are reserved for security). docs/security.md has the sequence and the rationale.
 //
 //   id            dir          len  frame             content
-//   0x600 + node  host -> fw     8  SECURITY_REQUEST  [0] command (0x50 challenge, 0x51 lock, 0x52 status), [1] purpose,
-//                                                     zero padded (the DBC's length; 1-2 bytes are accepted too: cansend 601#51)
+//   0x600 + node  host -> fw     8  SECURITY_REQUEST  [0] command (0x50 challenge, 0x51 lock, 0x52 status), [1]
+//   purpose,
+//                                                     zero padded (the DBC's length; 1-2 bytes are accepted too:
+//                                                     cansend 601#51)
 //   0x580 + node  fw -> host     8  SECURITY_ACK      command echo (0x53 for a response), status, detail, counters
 //   0x280 + node  fw -> host     8  CHALLENGE         the 64-bit challenge
 //   0x680 + node  host -> fw     8  UNLOCK_RESPONSE   the 64-bit SipHash-2-4 tag
@@ -58,10 +60,15 @@ constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, Securi
   if (length < 1) return DecodeError::wrong_length;
   std::uint8_t need = 1;
   switch (in[0]) {
-    case static_cast<std::uint8_t>(SecurityCommand::challenge_request): need = 2; break;
+    case static_cast<std::uint8_t>(SecurityCommand::challenge_request):
+      need = 2;
+      break;
     case static_cast<std::uint8_t>(SecurityCommand::lock):
-    case static_cast<std::uint8_t>(SecurityCommand::status): need = 1; break;
-    default: return DecodeError::bad_value;
+    case static_cast<std::uint8_t>(SecurityCommand::status):
+      need = 1;
+      break;
+    default:
+      return DecodeError::bad_value;
   }
   if (length < need || length > kSecurityRequestLength) return DecodeError::wrong_length;
   for (std::uint8_t i = need; i < length; ++i)
@@ -117,9 +124,9 @@ constexpr DecodeError decode(const std::uint8_t* in, std::uint8_t length, Securi
   if (!valid_security_command(in[0]) || in[1] > static_cast<std::uint8_t>(params::ParamStatus::inconsistent) ||
       in[2] > static_cast<std::uint8_t>(UnlockResult::exhausted))
     return DecodeError::bad_value;
-  a = SecurityAck{static_cast<SecurityCommand>(in[0]),  static_cast<params::ParamStatus>(in[1]),
-                  static_cast<UnlockResult>(in[2]),     in[3],
-                  protocol::get_u16(in + 4),            protocol::get_u16(in + 6)};
+  a = SecurityAck{static_cast<SecurityCommand>(in[0]), static_cast<params::ParamStatus>(in[1]),
+                  static_cast<UnlockResult>(in[2]),    in[3],
+                  protocol::get_u16(in + 4),           protocol::get_u16(in + 6)};
   return DecodeError::none;
 }
 

@@ -31,14 +31,22 @@ constexpr bool is_security_request(const std::uint8_t* in, std::uint8_t length) 
 
 constexpr std::string_view to_string(UnlockResult r) {
   switch (r) {
-    case UnlockResult::ok: return "ok";
-    case UnlockResult::not_ready: return "not ready (the challenge counter could not be persisted at boot)";
-    case UnlockResult::backing_off: return "backing off after repeated wrong responses";
-    case UnlockResult::bad_purpose: return "unknown purpose";
-    case UnlockResult::no_challenge: return "no challenge outstanding (already answered, replaced or locked: a replay?)";
-    case UnlockResult::challenge_expired: return "challenge expired (answer within its lifetime)";
-    case UnlockResult::wrong_response: return "wrong response (wrong key or device id?)";
-    case UnlockResult::exhausted: return "challenge counter exhausted";
+    case UnlockResult::ok:
+      return "ok";
+    case UnlockResult::not_ready:
+      return "not ready (the challenge counter could not be persisted at boot)";
+    case UnlockResult::backing_off:
+      return "backing off after repeated wrong responses";
+    case UnlockResult::bad_purpose:
+      return "unknown purpose";
+    case UnlockResult::no_challenge:
+      return "no challenge outstanding (already answered, replaced or locked: a replay?)";
+    case UnlockResult::challenge_expired:
+      return "challenge expired (answer within its lifetime)";
+    case UnlockResult::wrong_response:
+      return "wrong response (wrong key or device id?)";
+    case UnlockResult::exhausted:
+      return "challenge counter exhausted";
   }
   return "unknown unlock result";
 }
@@ -64,10 +72,11 @@ inline SecurityAck open_ack(SecurityCommand c) {
 
 // A request on 0x600 + node whose byte 0 is a security command, decoded; false (and the ACK to
 // send in `malformed`) if it does not decode.
-[[nodiscard]] inline bool decode_security_request(const std::uint8_t* in, std::uint8_t length, SecurityRequest& q, SecurityOut& malformed) {
+[[nodiscard]] inline bool decode_security_request(const std::uint8_t* in, std::uint8_t length, SecurityRequest& q,
+                                                  SecurityOut& malformed) {
   if (decode(in, length, q) == protocol::DecodeError::none) return true;
-  const auto echo = length >= 1 && valid_security_command(in[0]) ? static_cast<SecurityCommand>(in[0])
-                                                                 : SecurityCommand::status;
+  const auto echo =
+      length >= 1 && valid_security_command(in[0]) ? static_cast<SecurityCommand>(in[0]) : SecurityCommand::status;
   malformed = ack_frame(SecurityAck{echo, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
   return false;
 }
@@ -84,7 +93,8 @@ inline SecurityAck open_ack(SecurityCommand c) {
 inline SecurityOut handle_unlock_response_open(const std::uint8_t* in, std::uint8_t length) {
   Tag tag{};
   if (decode_response(in, length, tag) != protocol::DecodeError::none)
-    return ack_frame(SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
+    return ack_frame(
+        SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
   return ack_frame(open_ack(SecurityCommand::unlock_result));
 }
 
@@ -121,7 +131,8 @@ inline SecurityOut handle_unlock_response(UnlockSession* s, const std::uint8_t* 
   if (s == nullptr) return handle_unlock_response_open(in, length);
   Tag tag{};
   if (decode_response(in, length, tag) != protocol::DecodeError::none)
-    return ack_frame(SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
+    return ack_frame(
+        SecurityAck{SecurityCommand::unlock_result, params::ParamStatus::malformed, UnlockResult::ok, 0, 0, 0});
   const UnlockResult r = s->submit_response(now_ms, tag);
   return ack_frame(make_ack(SecurityCommand::unlock_result, r, *s, now_ms));
 }

@@ -14,45 +14,48 @@ static inline uint32_t irq_save(void) {
   __asm volatile("mrs %0, primask\n\tcpsid i" : "=r"(primask)::"memory");
   return primask;
 }
-static inline void irq_restore(uint32_t primask) {
-  __asm volatile("msr primask, %0" ::"r"(primask) : "memory");
-}
+static inline void irq_restore(uint32_t primask) { __asm volatile("msr primask, %0" ::"r"(primask) : "memory"); }
 
-#define HDDSERVO_ATOMIC_RMW(N, T, NAME, EXPR)                        \
-  T __atomic_##NAME##_##N(volatile void* mem, T val, int model);     \
-  T __atomic_##NAME##_##N(volatile void* mem, T val, int model) {    \
-    (void)model;                                                     \
-    volatile T* p = (volatile T*)mem;                                \
-    const uint32_t s = irq_save();                                   \
-    const T old = *p;                                                \
-    *p = (T)(EXPR);                                                  \
-    irq_restore(s);                                                  \
-    return old;                                                      \
+#define HDDSERVO_ATOMIC_RMW(N, T, NAME, EXPR)                     \
+  T __atomic_##NAME##_##N(volatile void* mem, T val, int model);  \
+  T __atomic_##NAME##_##N(volatile void* mem, T val, int model) { \
+    (void)model;                                                  \
+    volatile T* p = (volatile T*)mem;                             \
+    const uint32_t s = irq_save();                                \
+    const T old = *p;                                             \
+    *p = (T)(EXPR);                                               \
+    irq_restore(s);                                               \
+    return old;                                                   \
   }
 
-#define HDDSERVO_ATOMIC_CAS(N, T)                                                           \
-  bool __atomic_compare_exchange_##N(volatile void* mem, void* expected, T desired,         \
-                                     bool weak, int success, int failure);                  \
-  bool __atomic_compare_exchange_##N(volatile void* mem, void* expected, T desired,         \
-                                     bool weak, int success, int failure) {                 \
-    (void)weak; (void)success; (void)failure;                                               \
-    volatile T* p = (volatile T*)mem;                                                       \
-    T* e = (T*)expected;                                                                    \
-    const uint32_t s = irq_save();                                                          \
-    const T cur = *p;                                                                       \
-    const bool ok = cur == *e;                                                              \
-    if (ok) *p = desired; else *e = cur;                                                    \
-    irq_restore(s);                                                                         \
-    return ok;                                                                              \
+#define HDDSERVO_ATOMIC_CAS(N, T)                                                                           \
+  bool __atomic_compare_exchange_##N(volatile void* mem, void* expected, T desired, bool weak, int success, \
+                                     int failure);                                                          \
+  bool __atomic_compare_exchange_##N(volatile void* mem, void* expected, T desired, bool weak, int success, \
+                                     int failure) {                                                         \
+    (void)weak;                                                                                             \
+    (void)success;                                                                                          \
+    (void)failure;                                                                                          \
+    volatile T* p = (volatile T*)mem;                                                                       \
+    T* e = (T*)expected;                                                                                    \
+    const uint32_t s = irq_save();                                                                          \
+    const T cur = *p;                                                                                       \
+    const bool ok = cur == *e;                                                                              \
+    if (ok)                                                                                                 \
+      *p = desired;                                                                                         \
+    else                                                                                                    \
+      *e = cur;                                                                                             \
+    irq_restore(s);                                                                                         \
+    return ok;                                                                                              \
   }
 
-#define HDDSERVO_ATOMIC_ALL(N, T)                      \
-  HDDSERVO_ATOMIC_RMW(N, T, exchange, val)             \
-  HDDSERVO_ATOMIC_RMW(N, T, fetch_add, old + val)      \
-  HDDSERVO_ATOMIC_RMW(N, T, fetch_sub, old - val)      \
-  HDDSERVO_ATOMIC_RMW(N, T, fetch_and, old & val)      \
-  HDDSERVO_ATOMIC_RMW(N, T, fetch_or, old | val)       \
-  HDDSERVO_ATOMIC_RMW(N, T, fetch_xor, old ^ val)      \
+#define HDDSERVO_ATOMIC_ALL(N, T)                 \
+  HDDSERVO_ATOMIC_RMW(N, T, exchange, val)        \
+  HDDSERVO_ATOMIC_RMW(N, T, fetch_add, old + val) \
+  HDDSERVO_ATOMIC_RMW(N, T, fetch_sub, old - val) \
+  HDDSERVO_ATOMIC_RMW(N, T, fetch_and, old& val)  \
+  HDDSERVO_ATOMIC_RMW(N, T, fetch_or, old | val)  \
+  HDDSERVO_ATOMIC_RMW(N, T, fetch_xor, old ^ val) \
   HDDSERVO_ATOMIC_CAS(N, T)
 
 HDDSERVO_ATOMIC_ALL(1, uint8_t)

@@ -7,13 +7,17 @@ void* __dso_handle = 0;
 
 int __aeabi_atexit(void* object, void (*destructor)(void*), void* dso);
 int __aeabi_atexit(void* object, void (*destructor)(void*), void* dso) {
-  (void)object; (void)destructor; (void)dso;
+  (void)object;
+  (void)destructor;
+  (void)dso;
   return 0;
 }
 
 int __cxa_atexit(void (*destructor)(void*), void* object, void* dso);
 int __cxa_atexit(void (*destructor)(void*), void* object, void* dso) {
-  (void)object; (void)destructor; (void)dso;
+  (void)object;
+  (void)destructor;
+  (void)dso;
   return 0;
 }
 

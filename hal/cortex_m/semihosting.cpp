@@ -14,8 +14,7 @@ std::size_t length(const char* s) {
 void write0(const char* text) { call(Op::write0, text); }
 
 int open(const char* path, Mode mode) {
-  const std::uint32_t block[3] = {reinterpret_cast<std::uintptr_t>(path),
-                                  static_cast<std::uint32_t>(mode),
+  const std::uint32_t block[3] = {reinterpret_cast<std::uintptr_t>(path), static_cast<std::uint32_t>(mode),
                                   static_cast<std::uint32_t>(length(path))};
   return static_cast<int>(call(Op::open, block));
 }
@@ -26,15 +25,13 @@ int close(int handle) {
 }
 
 std::size_t write(int handle, const void* data, std::size_t size) {
-  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
-                                  reinterpret_cast<std::uintptr_t>(data),
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle), reinterpret_cast<std::uintptr_t>(data),
                                   static_cast<std::uint32_t>(size)};
   return call(Op::write, block);
 }
 
 std::size_t read(int handle, void* data, std::size_t size) {
-  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
-                                  reinterpret_cast<std::uintptr_t>(data),
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle), reinterpret_cast<std::uintptr_t>(data),
                                   static_cast<std::uint32_t>(size)};
   return call(Op::read, block);
 }
@@ -45,8 +42,7 @@ long flen(int handle) {
 }
 
 bool get_cmdline(char* buffer, std::size_t size) {
-  std::uint32_t block[2] = {reinterpret_cast<std::uintptr_t>(buffer),
-                            static_cast<std::uint32_t>(size)};
+  std::uint32_t block[2] = {reinterpret_cast<std::uintptr_t>(buffer), static_cast<std::uint32_t>(size)};
   return call(Op::get_cmdline, block) == 0;
 }
 

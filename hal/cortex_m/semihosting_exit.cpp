@@ -16,8 +16,20 @@ extern "C" [[noreturn]] void board_fault(const cortex_m_fault_record* r) {
   auto& c = cortex_m::console();
   c.flush();
   c.str(r->kind == CORTEX_M_HARD_FAULT ? "FAULT: HardFault" : "FAULT: unexpected exception")
-      .str(" exception=").hex(r->exception, 3)
-      .str(" pc=").hex(r->pc).str(" lr=").hex(r->lr).str(" sp=").hex(r->sp)
-      .str(" xpsr=").hex(r->xpsr).str(" cfsr=").hex(r->cfsr).str(" hfsr=").hex(r->hfsr).nl();
+      .str(" exception=")
+      .hex(r->exception, 3)
+      .str(" pc=")
+      .hex(r->pc)
+      .str(" lr=")
+      .hex(r->lr)
+      .str(" sp=")
+      .hex(r->sp)
+      .str(" xpsr=")
+      .hex(r->xpsr)
+      .str(" cfsr=")
+      .hex(r->cfsr)
+      .str(" hfsr=")
+      .hex(r->hfsr)
+      .nl();
   cortex_m::semihosting::exit(100 + static_cast<int>(r->kind));
 }

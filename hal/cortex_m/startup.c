@@ -56,9 +56,7 @@ __attribute__((noreturn)) void Reset_Handler(void) {
   board_exit(main());
 }
 
-uint32_t cortex_m_stack_size(void) {
-  return (uint32_t)((uintptr_t)_estack - (uintptr_t)__stack_limit);
-}
+uint32_t cortex_m_stack_size(void) { return (uint32_t)((uintptr_t)_estack - (uintptr_t)__stack_limit); }
 
 uint32_t cortex_m_stack_high_water(void) {
   const uint32_t* p = __stack_limit;
@@ -69,12 +67,10 @@ uint32_t cortex_m_stack_high_water(void) {
 static int frame_readable(uint32_t sp) {
   /* Only frames on the main stack are read; anything else (a corrupt or process stack outside
    * the reserved region) is reported by address only, so decoding cannot fault again. */
-  return (sp & 3u) == 0 && sp >= (uint32_t)(uintptr_t)__stack_limit &&
-         sp + 32u <= (uint32_t)(uintptr_t)_estack;
+  return (sp & 3u) == 0 && sp >= (uint32_t)(uintptr_t)__stack_limit && sp + 32u <= (uint32_t)(uintptr_t)_estack;
 }
 
-__attribute__((noreturn)) void cortex_m_fault(uint32_t kind, uint32_t exc_return, uint32_t msp,
-                                              uint32_t psp) {
+__attribute__((noreturn)) void cortex_m_fault(uint32_t kind, uint32_t exc_return, uint32_t msp, uint32_t psp) {
   struct cortex_m_fault_record* r = &cortex_m_last_fault;
   uint32_t ipsr;
   __asm volatile("mrs %0, ipsr" : "=r"(ipsr));
@@ -84,8 +80,14 @@ __attribute__((noreturn)) void cortex_m_fault(uint32_t kind, uint32_t exc_return
   r->sp = (exc_return & 4u) ? psp : msp;
   if (frame_readable(r->sp)) {
     const volatile uint32_t* f = (const volatile uint32_t*)(uintptr_t)r->sp;
-    r->r0 = f[0]; r->r1 = f[1]; r->r2 = f[2]; r->r3 = f[3];
-    r->r12 = f[4]; r->lr = f[5]; r->pc = f[6]; r->xpsr = f[7];
+    r->r0 = f[0];
+    r->r1 = f[1];
+    r->r2 = f[2];
+    r->r3 = f[3];
+    r->r12 = f[4];
+    r->lr = f[5];
+    r->pc = f[6];
+    r->xpsr = f[7];
   }
 #if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
   r->cfsr = *(volatile uint32_t*)0xE000ED28u;

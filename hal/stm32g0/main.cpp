@@ -13,7 +13,8 @@ using hddservo::stm32g0::Board;
 using hddservo::stm32g0::G0B1;
 Board board;
 hddservo::drive::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
-hddservo::stm32::BringUp clock_status = hddservo::stm32::BringUp::ok;  // set by board_early_init (before the constructors)
+hddservo::stm32::BringUp clock_status =
+    hddservo::stm32::BringUp::ok;  // set by board_early_init (before the constructors)
 #if !HDDSERVO_BENCH_OPEN
 // Locked by default: key page, flash epoch + failure count (stm32_common/drive_lock.hpp); the
 // G0B1 has no RNG (stm32g0b1xx.h defines none), so no boot entropy.

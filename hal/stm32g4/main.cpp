@@ -11,9 +11,10 @@
 namespace {
 using hddservo::stm32g4::Board;
 using hddservo::stm32g4::G474;
-Board board;                                  // static storage: no large objects on the stack
+Board board;  // static storage: no large objects on the stack
 hddservo::drive::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
-hddservo::stm32::BringUp clock_status = hddservo::stm32::BringUp::ok;  // set by board_early_init (before the constructors)
+hddservo::stm32::BringUp clock_status =
+    hddservo::stm32::BringUp::ok;  // set by board_early_init (before the constructors)
 #if !HDDSERVO_BENCH_OPEN
 // Locked by default: key page, flash epoch + failure count, RNG entropy (stm32_common/drive_lock.hpp).
 using Lock = hddservo::stm32::DriveLock<hddservo::drive::ServoApp<Board>>;
@@ -31,7 +32,8 @@ extern "C" void IRQ21_Handler() { board.can.on_interrupt(); }
 
 int main() {
 #if !HDDSERVO_BENCH_OPEN
-  (void)lock.attach(app, clock_status == hddservo::stm32::BringUp::ok ? hddservo::stm32g4::rng_boot_entropy() : 0);  // not ready: stays locked
+  (void)lock.attach(app, clock_status == hddservo::stm32::BringUp::ok ? hddservo::stm32g4::rng_boot_entropy()
+                                                                      : 0);  // not ready: stays locked
 #endif
   hddservo::stm32::run_firmware(board, app, clock_status);
 }

@@ -56,7 +56,7 @@ std::string thousands(double v) {
 
 int classic_frame_bits(int payload, bool extended, Stuffing stuffing) {
   if (payload < 0 || payload > 8) throw std::invalid_argument("classic CAN payload must be 0..8 bytes");
-  const int overhead = extended ? 67 : 47;        // incl. 3-bit intermission
+  const int overhead = extended ? 67 : 47;                 // incl. 3-bit intermission
   const int stuffed = (extended ? 54 : 34) + 8 * payload;  // SOF .. end of CRC
   return overhead + 8 * payload + (stuffing == Stuffing::worst_case ? worst_stuff(stuffed) : 0);
 }
@@ -64,11 +64,11 @@ int classic_frame_bits(int payload, bool extended, Stuffing stuffing) {
 FdBits fd_frame_bits(int payload, bool extended, bool brs, Stuffing stuffing) {
   if (!valid_fd_length(payload))
     throw std::invalid_argument("CAN FD payload must be 0..8, 12, 16, 20, 24, 32, 48 or 64 bytes");
-  const int arbitration = extended ? 36 : 17;     // SOF .. BRS
-  const int header = arbitration + 5;             // + ESI + DLC
+  const int arbitration = extended ? 36 : 17;  // SOF .. BRS
+  const int header = arbitration + 5;          // + ESI + DLC
   const int crc = payload <= 16 ? 17 : 21;
-  const int fixed_stuff = 1 + (4 + crc) / 4;      // 6 or 7
-  const int tail = 1 + 1 + 1 + 7 + 3;             // CRC delimiter, ACK, ACK delimiter, EOF, intermission
+  const int fixed_stuff = 1 + (4 + crc) / 4;  // 6 or 7
+  const int tail = 1 + 1 + 1 + 7 + 3;         // CRC delimiter, ACK, ACK delimiter, EOF, intermission
   const bool worst = stuffing == Stuffing::worst_case;
   const int stuff_all = worst ? worst_stuff(header + 8 * payload) : 0;
   const int stuff_arb = worst ? worst_stuff(arbitration) : 0;
@@ -129,9 +129,7 @@ std::optional<double> LoadReport::required_data_bps(double target_load) const {
   return fd_data_bits_per_s / left;
 }
 
-double LoadReport::classic_capacity_8byte() const {
-  return rates.nominal_bps / classic_frame_bits(8, false, stuffing);
-}
+double LoadReport::classic_capacity_8byte() const { return rates.nominal_bps / classic_frame_bits(8, false, stuffing); }
 
 std::vector<TrafficEntry> hil_traffic(int nodes, double sample_rate, double heartbeat_rate, int telemetry_signals,
                                       int telemetry_decimation) {
@@ -178,9 +176,9 @@ std::string render_report(const LoadReport& rep, bool md, double target_load) {
   const std::string nom = rate_text(rep.rates.nominal_bps), dat = rate_text(rep.rates.data_bps);
   std::string out;
   const char* stuff = rep.stuffing == Stuffing::worst_case ? "worst-case bit stuffing" : "no dynamic bit stuffing";
-  const std::vector<std::string> head{"frame",          "id",           "bytes",        "msgs/s",
-                                      "classic bits",   "classic bit/s", "classic load", "FD bits (nom+data)",
-                                      "FD us/msg",      "FD load"};
+  const std::vector<std::string> head{
+      "frame",     "id",     "bytes", "msgs/s", "classic bits", "classic bit/s", "classic load", "FD bits (nom+data)",
+      "FD us/msg", "FD load"};
   std::vector<std::vector<std::string>> cells;
   for (const LoadRow& r : rep.rows) {
     std::string cb = std::to_string(r.classic_bits);
@@ -189,8 +187,8 @@ std::string render_report(const LoadReport& rep, bool md, double target_load) {
     if (r.fd_frames > 1) fb += " (" + std::to_string(r.fd_frames) + " frames)";
     if (r.fd_length != r.entry.payload && r.fd_frames == 1) fb += " (padded to " + std::to_string(r.fd_length) + ")";
     cells.push_back({r.entry.name, r.entry.id, std::to_string(r.entry.payload), thousands(r.entry.rate_hz), cb,
-                     thousands(r.classic_bps), fmt("%.1f %%", 100 * r.classic_load), fb,
-                     fmt("%.2f", r.fd_time_s * 1e6), fmt("%.1f %%", 100 * r.fd_load)});
+                     thousands(r.classic_bps), fmt("%.1f %%", 100 * r.classic_load), fb, fmt("%.2f", r.fd_time_s * 1e6),
+                     fmt("%.1f %%", 100 * r.fd_load)});
   }
   double msgs = 0, classic_bps = 0;
   for (const LoadRow& r : rep.rows) {
@@ -246,16 +244,18 @@ std::string render_report(const LoadReport& rep, bool md, double target_load) {
          (rep.classic_load <= 1 ? " - fits" : " - does NOT fit") + " (" + thousands(rep.classic_frames_per_s) +
          " classic frames/s offered; " + nom + " carries at most " + thousands(cap) + " 8-byte frames/s of " +
          std::to_string(classic_frame_bits(8, false, rep.stuffing)) + " bits).\n";
-  out += bullet + "CAN FD at " + nom + " + " + dat + ": " + fmt("%.0f %%", 100 * rep.fd_load) +
-         (rep.fd_load <= target_load ? " - fits" : (rep.fd_load <= 1 ? " - fits, above the target" : " - does NOT fit")) + " (" +
-         thousands(rep.fd_frames_per_s) + " FD frames/s); the nominal-rate phases (arbitration, ACK, EOF, intermission) alone take " +
-         fmt("%.0f %%", 100 * rep.fd_nominal_load) + ".\n";
+  out +=
+      bullet + "CAN FD at " + nom + " + " + dat + ": " + fmt("%.0f %%", 100 * rep.fd_load) +
+      (rep.fd_load <= target_load ? " - fits" : (rep.fd_load <= 1 ? " - fits, above the target" : " - does NOT fit")) +
+      " (" + thousands(rep.fd_frames_per_s) +
+      " FD frames/s); the nominal-rate phases (arbitration, ACK, EOF, intermission) alone take " +
+      fmt("%.0f %%", 100 * rep.fd_nominal_load) + ".\n";
   for (double target : {target_load, 1.0}) {
     const auto need = rep.required_data_bps(target);
     out += bullet + "For " + fmt("%.0f %%", 100 * target) + " load CAN FD needs ";
     if (need)
-      out += "a data phase of " + rate_text(*need) + (*need > 8e6 ? " (above the 8 Mbit/s CAN FD transceivers reach)" : "") +
-             " at " + nom + " nominal.\n";
+      out += "a data phase of " + rate_text(*need) +
+             (*need > 8e6 ? " (above the 8 Mbit/s CAN FD transceivers reach)" : "") + " at " + nom + " nominal.\n";
     else
       out += "more than any data rate gives: at " + nom + " nominal the arbitration phases alone exceed it.\n";
     if (target == 1.0) break;

@@ -59,25 +59,25 @@ struct BusRates {
 
 struct TrafficEntry {
   std::string name;
-  std::string id;     // as shown, e.g. "0x101"
-  int payload = 8;    // bytes per message
-  double rate_hz = 0; // messages per second (all nodes)
+  std::string id;      // as shown, e.g. "0x101"
+  int payload = 8;     // bytes per message
+  double rate_hz = 0;  // messages per second (all nodes)
   bool extended = false;
 };
 
 struct LoadRow {
   TrafficEntry entry;
   // classic: a message above 8 bytes is split into 8-byte frames (+ the remainder)
-  int classic_frames = 0;       // frames per message
-  int classic_bits = 0;         // bits per message
+  int classic_frames = 0;  // frames per message
+  int classic_bits = 0;    // bits per message
   double classic_bps = 0;
-  double classic_load = 0;      // fraction of the nominal rate
+  double classic_load = 0;  // fraction of the nominal rate
   // FD: padded up to a DLC length; above 64 bytes split into 64-byte frames
-  int fd_length = 0;            // padded payload of the (last) frame
+  int fd_length = 0;  // padded payload of the (last) frame
   int fd_frames = 0;
-  FdBits fd_bits;               // per message
-  double fd_time_s = 0;         // per message
-  double fd_bps = 0;            // bits on the wire per second (both phases)
+  FdBits fd_bits;        // per message
+  double fd_time_s = 0;  // per message
+  double fd_bps = 0;     // bits on the wire per second (both phases)
   double fd_load = 0;
 };
 
@@ -89,8 +89,8 @@ struct LoadReport {
   double classic_frames_per_s = 0;
   double fd_load = 0;
   double fd_frames_per_s = 0;
-  double fd_nominal_load = 0;       // the part of fd_load spent at the nominal rate
-  double fd_data_bits_per_s = 0;    // data-phase bits per second
+  double fd_nominal_load = 0;     // the part of fd_load spent at the nominal rate
+  double fd_data_bits_per_s = 0;  // data-phase bits per second
   // The CAN FD data rate at which the table reaches `target_load` (fraction), or nothing when the
   // nominal-rate phases alone already exceed it.
   std::optional<double> required_data_bps(double target_load) const;

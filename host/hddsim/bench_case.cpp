@@ -54,7 +54,8 @@ void add_bench_case_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<BenchCaseOptions>();
   CLI::App* sub = app.add_subcommand("bench-case", "one benchmark task: one CSV row of metrics (docs/benchmark.md)");
   sub->add_option("--plant", o->plant, "nominal plant: file (TOML) or preset name");
-  sub->add_option("--drive", o->c.drive, "0: the nominal drive; i: drive i of the population")->check(CLI::NonNegativeNumber);
+  sub->add_option("--drive", o->c.drive, "0: the nominal drive; i: drive i of the population")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--population-seed", o->c.population_seed, "seed of the drive population");
   sub->add_option("--population-size", o->c.population_size, "drives in the population")->check(CLI::PositiveNumber);
   sub->add_option("--controller", o->c.controller, "controller (off, pid, nn, ...)");
@@ -103,18 +104,21 @@ int run_bench_margins(const BenchMarginsOptions& o) {
   const loop::LoopModel model = loop::loop_model(nominal, set, nn);
   const loop::Margins m = loop::compute_margins(model);
   if (o.header)
-    std::printf("crossover_Hz,phase_margin_deg,gain_margin_dB,gain_margin_Hz,peak_sensitivity,peak_sensitivity_dB,peak_sensitivity_Hz,"
-                "stable,spectral_radius,meets_targets\n");
-  std::printf("%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%d,%.6f,%d\n", m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB, m.gain_margin_Hz,
-              m.peak_sensitivity, 20 * std::log10(m.peak_sensitivity), m.peak_sensitivity_Hz, m.stable, m.spectral_radius,
-              loop::meets(m));
+    std::printf(
+        "crossover_Hz,phase_margin_deg,gain_margin_dB,gain_margin_Hz,peak_sensitivity,peak_sensitivity_dB,peak_"
+        "sensitivity_Hz,"
+        "stable,spectral_radius,meets_targets\n");
+  std::printf("%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%d,%.6f,%d\n", m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB,
+              m.gain_margin_Hz, m.peak_sensitivity, 20 * std::log10(m.peak_sensitivity), m.peak_sensitivity_Hz,
+              m.stable, m.spectral_radius, loop::meets(m));
   if (!o.bode.empty()) {
     std::string text = "f_Hz,loop_gain_dB,loop_phase_deg,sensitivity_dB,plant_gain_dB,controller_gain_dB\n";
     for (int i = 0; i < 400; ++i) {
       const double f = 10.0 * std::pow(4999.0 / 10.0, i / 399.0);
       const auto L = loop::loop_gain(model, f);
-      text += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", f, 20 * std::log10(std::abs(L)), std::arg(L) * 180 / std::numbers::pi,
-                          -20 * std::log10(std::abs(1.0 + L)), 20 * std::log10(std::abs(loop::plant_response(model, f))),
+      text += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", f, 20 * std::log10(std::abs(L)),
+                          std::arg(L) * 180 / std::numbers::pi, -20 * std::log10(std::abs(1.0 + L)),
+                          20 * std::log10(std::abs(loop::plant_response(model, f))),
                           20 * std::log10(std::abs(loop::controller_response(model, f))));
     }
     hostlib::write_file_atomically(o.bode, text);
@@ -124,8 +128,9 @@ int run_bench_margins(const BenchMarginsOptions& o) {
     for (double f : {50.0, 300.0, 1000.0, 3000.0}) {
       const auto r = loop::measure_loop_gain(nominal, set, f, 0.02 * std::max(1.0, (f / 300) * (f / 300)));
       const auto L = loop::loop_gain(model, r.f_Hz);
-      text += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.f_Hz, 20 * std::log10(std::abs(L)), std::arg(L) * 180 / std::numbers::pi,
-                          20 * std::log10(std::abs(r.loop_gain)), std::arg(r.loop_gain) * 180 / std::numbers::pi);
+      text += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.f_Hz, 20 * std::log10(std::abs(L)),
+                          std::arg(L) * 180 / std::numbers::pi, 20 * std::log10(std::abs(r.loop_gain)),
+                          std::arg(r.loop_gain) * 180 / std::numbers::pi);
     }
     hostlib::write_file_atomically(o.check, text);
   }
@@ -136,13 +141,16 @@ int run_bench_margins(const BenchMarginsOptions& o) {
 
 void add_bench_margins_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<BenchMarginsOptions>();
-  CLI::App* sub = app.add_subcommand("bench-margins", "crossover, PM, GM, Ms of a controller's loop on the nominal drive (friction off)");
+  CLI::App* sub = app.add_subcommand(
+      "bench-margins", "crossover, PM, GM, Ms of a controller's loop on the nominal drive (friction off)");
   sub->add_option("--plant", o->plant, "nominal plant: file (TOML) or preset name");
   sub->add_option("--controller", o->controller, "controller (pid, nn, ...)");
   sub->add_option("--set", o->overrides, "NAME=VALUE in user units (repeatable)");
-  sub->add_option("--nn-point", o->nn_point, "NN operating point m_hat,sigma_hat,bound_V (inside the boundary layer)")->delimiter(',');
+  sub->add_option("--nn-point", o->nn_point, "NN operating point m_hat,sigma_hat,bound_V (inside the boundary layer)")
+      ->delimiter(',');
   sub->add_option("--bode", o->bode, "write L, S, P, C over 10 Hz - 5 kHz (CSV)");
-  sub->add_option("--check", o->check, "write the model against a simulated sine injection at 50, 300, 1000, 3000 Hz (CSV)");
+  sub->add_option("--check", o->check,
+                  "write the model against a simulated sine injection at 50, 300, 1000, 3000 Hz (CSV)");
   sub->add_flag("--header", o->header, "print the CSV header first");
   sub->callback([o, &action] { action = [o] { return run_bench_margins(*o); }; });
 }

@@ -22,7 +22,8 @@ void add_bench_margins_command(CLI::App& app, Action& action);
 
 // The --plant option every subcommand has: a preset name or a plant file.
 inline CLI::Option* add_plant_option(CLI::App& cmd, std::string& plant) {
-  return cmd.add_option("--plant", plant, "plant preset (hdd, classic) or plant file (TOML, e.g. sim/presets/hdd.toml)");
+  return cmd.add_option("--plant", plant,
+                        "plant preset (hdd, classic) or plant file (TOML, e.g. sim/presets/hdd.toml)");
 }
 
 }  // namespace hddsim

@@ -25,8 +25,8 @@ void write_png(const HysteresisCommandOptions& options, const std::string& plant
   hddservo::hostlib::AtomicFile png(options.png_file);
   std::ostringstream script;
   std::ostringstream title;
-  title << "LuGre hysteresis, plant '" << plant_name << "', u = " << options.amplitude_V << " sin(2 pi " << options.frequency_Hz
-        << " t)";
+  title << "LuGre hysteresis, plant '" << plant_name << "', u = " << options.amplitude_V << " sin(2 pi "
+        << options.frequency_Hz << " t)";
   script << "set terminal pngcairo size 1200,520 font 'Sans,11'\n"
          << "set output " << gnuplot_quote(png.temporary_path().string()) << "\n"
          << "set datafile separator ','\nset datafile commentschars '#'\n"
@@ -60,10 +60,11 @@ int run_hysteresis_command(const HysteresisCommandOptions& options) {
   for (const HysteresisSample& s : result.samples)
     csv << s.t_s << ',' << s.u_V << ',' << s.x_um << ',' << s.v_um_s << ',' << s.z_um << ',' << s.friction_V << '\n';
   out.commit();
-  fmt::print("hysteresis: {} samples -> {}\n  friction range {:.6g} V, velocity range {:.6g} um/s\n"
-             "  loop area (energy per period) {:.6g} V um, largest gap between the branches {:.6g} V\n",
-             result.samples.size(), options.output_file, result.friction_range_V, result.velocity_range_um_s, result.loop_area_V_um,
-             result.max_branch_gap_V);
+  fmt::print(
+      "hysteresis: {} samples -> {}\n  friction range {:.6g} V, velocity range {:.6g} um/s\n"
+      "  loop area (energy per period) {:.6g} V um, largest gap between the branches {:.6g} V\n",
+      result.samples.size(), options.output_file, result.friction_range_V, result.velocity_range_um_s,
+      result.loop_area_V_um, result.max_branch_gap_V);
   if (!options.png_file.empty()) {
     write_png(options, params.name);
     fmt::print("hysteresis: plot -> {}\n", options.png_file);
@@ -75,15 +76,19 @@ int run_hysteresis_command(const HysteresisCommandOptions& options) {
 
 void add_hysteresis_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<HysteresisCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("hysteresis", "Fig. 3: friction force against velocity and displacement under a sine input");
+  CLI::App* cmd =
+      app.add_subcommand("hysteresis", "Fig. 3: friction force against velocity and displacement under a sine input");
   using namespace hddservo::hostlib;
   add_plant_option(*cmd, options->plant);
   cmd->add_option("--out", options->output_file, "Output CSV")->required()->check(output_file());
   cmd->add_option("--png", options->png_file, "Also plot both loops to this PNG (gnuplot)")->check(output_file());
-  cmd->add_option("--amplitude-v", options->amplitude_V, "Input amplitude (Remark 2: 0.013 V)")->check(in_range(1e-9, 10.0, "V"));
-  cmd->add_option("--freq-hz", options->frequency_Hz, "Input frequency (Remark 2: 180 pi rad/s = 90 Hz)")->check(in_range(1e-3, 1e5, "Hz"));
+  cmd->add_option("--amplitude-v", options->amplitude_V, "Input amplitude (Remark 2: 0.013 V)")
+      ->check(in_range(1e-9, 10.0, "V"));
+  cmd->add_option("--freq-hz", options->frequency_Hz, "Input frequency (Remark 2: 180 pi rad/s = 90 Hz)")
+      ->check(in_range(1e-3, 1e5, "Hz"));
   cmd->add_option("--cycles", options->cycles, "Periods recorded")->check(in_range(1, 1000));
-  cmd->add_option("--settle-cycles", options->settle_cycles, "Periods skipped first (start-up transient)")->check(in_range(0, 100000));
+  cmd->add_option("--settle-cycles", options->settle_cycles, "Periods skipped first (start-up transient)")
+      ->check(in_range(0, 100000));
   cmd->callback([options, &action] { action = [options] { return run_hysteresis_command(*options); }; });
 }
 

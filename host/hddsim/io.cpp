@@ -14,8 +14,10 @@ namespace hddsim {
 std::string gnuplot_quote(const std::string& text) {
   std::string out = "'";
   for (char c : text) {
-    if (c == '\'') out += "''";
-    else out += c;
+    if (c == '\'')
+      out += "''";
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -37,7 +39,8 @@ void run_gnuplot(const std::string& script) {
   int status = 0;
   if (spawned == 0) ::waitpid(pid, &status, 0);
   ::unlink(path);
-  if (spawned != 0) throw std::runtime_error("gnuplot not found (install gnuplot-nox) - the CSV was written, the PNG was not");
+  if (spawned != 0)
+    throw std::runtime_error("gnuplot not found (install gnuplot-nox) - the CSV was written, the PNG was not");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error("gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
 }

@@ -50,14 +50,15 @@ int run_replay(const ReplayOptions& options) {
     const bool dac_saturated = !options.no_dac && dac.saturated();
     over_range += sensor.over_range();
     saturated += dac_saturated;
-    csv << k << ',' << plant.time_s() << ',' << u[k] << ',' << applied << ',' << dac_saturated << ',' << plant.position_um()
-        << ',' << plant.rigid_position_um() << ',' << plant.velocity_um_s() << ',' << plant.bristle_z() << ','
-        << plant.friction_V() << ',' << plant.disturbance_V() << ',' << sensor.runout_um() << ',' << counts << ','
-        << sensor.measured_position_um() << ',' << sensor.over_range() << '\n';
+    csv << k << ',' << plant.time_s() << ',' << u[k] << ',' << applied << ',' << dac_saturated << ','
+        << plant.position_um() << ',' << plant.rigid_position_um() << ',' << plant.velocity_um_s() << ','
+        << plant.bristle_z() << ',' << plant.friction_V() << ',' << plant.disturbance_V() << ',' << sensor.runout_um()
+        << ',' << counts << ',' << sensor.measured_position_um() << ',' << sensor.over_range() << '\n';
     plant.advance(applied);
   }
   out.commit();
-  fmt::print("replay: {} samples -> {} (ADC over-range {}, DAC saturated {})\n", u.size(), options.output_file, over_range, saturated);
+  fmt::print("replay: {} samples -> {} (ADC over-range {}, DAC saturated {})\n", u.size(), options.output_file,
+             over_range, saturated);
   return 0;
 }
 
@@ -65,10 +66,15 @@ int run_replay(const ReplayOptions& options) {
 
 void add_replay_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<ReplayOptions>();
-  CLI::App* cmd = app.add_subcommand("replay", "Replay a per-sample input u_V (held over each period) through the drive");
+  CLI::App* cmd =
+      app.add_subcommand("replay", "Replay a per-sample input u_V (held over each period) through the drive");
   add_plant_option(*cmd, options->plant);
-  cmd->add_option("--input", options->input_file, "CSV with a header containing u_V, one row per sample")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", options->output_file, "Output CSV (written completely or not at all)")->required()->check(hddservo::hostlib::output_file());
+  cmd->add_option("--input", options->input_file, "CSV with a header containing u_V, one row per sample")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", options->output_file, "Output CSV (written completely or not at all)")
+      ->required()
+      ->check(hddservo::hostlib::output_file());
   cmd->add_option("--period-s", options->period_s, "Sample period")->check(hddservo::hostlib::in_range(1e-7, 1.0, "s"));
   cmd->add_flag("--no-friction", options->no_friction, "Switch the LuGre friction off");
   cmd->add_flag("--no-disturbances", options->no_disturbances, "Switch force disturbance, runout and LDV noise off");

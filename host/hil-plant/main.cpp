@@ -41,7 +41,6 @@ using hil::realtime_ns;
 using Socket = hal::socketcan::CanSocket;
 using Bus = hil::LoggedCan<Socket>;
 
-
 // Waits until the socket is readable or the deadline passes, then takes one frame through the
 // logging wrapper. False on timeout.
 bool receive_until(const Socket& socket, Bus& bus, hal::CanFrame& f, std::int64_t deadline_ns) {
@@ -69,15 +68,20 @@ int main(int argc, char** argv) {
   app.add_option("--plant", plant_arg, "plant preset (hdd, classic) or plant file (TOML)");
   app.add_option("--duration-s", duration_s, "simulated time")->check(hostlib::in_range(1e-4, 86400, "s"));
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--out", out_path, "plant trajectory CSV (k, counts, code, true state; docs/csv.md)")->check(hostlib::output_file());
-  app.add_option("--log", log_path, "candump-format log of every frame sent and received")->check(hostlib::output_file());
-  app.add_option("--peer-timeout-s", peer_timeout_s, "give up when the firmware is silent this long")->check(hostlib::in_range(1e-3, 3600, "s"));
+  app.add_option("--out", out_path, "plant trajectory CSV (k, counts, code, true state; docs/csv.md)")
+      ->check(hostlib::output_file());
+  app.add_option("--log", log_path, "candump-format log of every frame sent and received")
+      ->check(hostlib::output_file());
+  app.add_option("--peer-timeout-s", peer_timeout_s, "give up when the firmware is silent this long")
+      ->check(hostlib::in_range(1e-3, 3600, "s"));
   app.add_flag("--no-delay", no_delay, "apply COMMAND k over period k (no one-sample computational delay)");
   app.add_option("--drop-from", faults.drop_from, "fault injection: first SAMPLE index not sent");
   app.add_option("--drop-count", faults.drop_count, "fault injection: how many SAMPLEs not sent");
   app.add_option("--duplicate-every", faults.duplicate_every, "fault injection: send every n-th SAMPLE twice");
-  app.add_option("--stale-every", faults.stale_every, "fault injection: after every n-th SAMPLE resend the previous one");
-  app.add_option("--malformed-every", faults.malformed_every, "fault injection: after every n-th SAMPLE a bad-length SAMPLE and an unknown id");
+  app.add_option("--stale-every", faults.stale_every,
+                 "fault injection: after every n-th SAMPLE resend the previous one");
+  app.add_option("--malformed-every", faults.malformed_every,
+                 "fault injection: after every n-th SAMPLE a bad-length SAMPLE and an unknown id");
   if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
 
   sim::PlantParams plant_params;
@@ -112,7 +116,8 @@ int main(int argc, char** argv) {
   hal::socketcan::LatencyHistogram latency;
   hal::socketcan::PeriodicTimer timer;
 
-  fmt::print(stderr, "hil-plant: node {} on {}, {}, {} samples ({:.3f} s simulated)\n", node, bus_name, mode, samples, duration_s);
+  fmt::print(stderr, "hil-plant: node {} on {}, {}, {} samples ({:.3f} s simulated)\n", node, bus_name, mode, samples,
+             duration_s);
   const std::int64_t peer_timeout_ns = static_cast<std::int64_t>(peer_timeout_s * 1e9);
   // The firmware announces itself with a HEARTBEAT: start only then, so no SAMPLE is sent to a
   // firmware that is not listening yet.
@@ -121,8 +126,9 @@ int main(int argc, char** argv) {
     const std::int64_t give_up = monotonic_ns() + peer_timeout_ns;
     while (plant.counters().heartbeats == 0 && receive_until(*socket, bus, f, give_up)) plant.on_frame(f);
     if (plant.counters().heartbeats == 0) {
-      fmt::print(stderr, "hil-plant: no HEARTBEAT from the firmware (node {}) within {:.1f} s: is servo-fw running on {}?\n", node,
-                 peer_timeout_s, bus_name);
+      fmt::print(stderr,
+                 "hil-plant: no HEARTBEAT from the firmware (node {}) within {:.1f} s: is servo-fw running on {}?\n",
+                 node, peer_timeout_s, bus_name);
       return hostlib::code(hostlib::Exit::no_answer);
     }
   }
@@ -145,7 +151,9 @@ int main(int argc, char** argv) {
         answered = plant.on_frame(f);
       }
       if (!answered) {
-        fmt::print(stderr, "hil-plant: the firmware (node {}) did not answer SAMPLE {} within {:.1f} s: servo-fw not running or gone; exiting\n",
+        fmt::print(stderr,
+                   "hil-plant: the firmware (node {}) did not answer SAMPLE {} within {:.1f} s: servo-fw not running "
+                   "or gone; exiting\n",
                    node, k, peer_timeout_s);
         status = hostlib::code(hostlib::Exit::no_answer);
         break;
@@ -163,8 +171,10 @@ int main(int argc, char** argv) {
       }
       timer.wait_next();
       if (monotonic_ns() - last_command_ns > peer_timeout_ns) {
-        fmt::print(stderr, "hil-plant: no COMMAND from the firmware (node {}) for {:.1f} s (sample {}): servo-fw gone; exiting\n", node,
-                   peer_timeout_s, k);
+        fmt::print(
+            stderr,
+            "hil-plant: no COMMAND from the firmware (node {}) for {:.1f} s (sample {}): servo-fw gone; exiting\n",
+            node, peer_timeout_s, k);
         status = hostlib::code(hostlib::Exit::no_answer);
         break;
       }
@@ -180,12 +190,13 @@ int main(int argc, char** argv) {
   const auto l = latency.summary();
   fmt::print(stderr,
              "hil-plant: {} samples in {:.3f} s wall ({:.0f} samples/s, {:.2f}x real time); CPU {:.2f} us per sample\n"
-             "hil-plant: COMMAND latency p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} missing/late, {} stale, {} malformed, "
+             "hil-plant: COMMAND latency p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} missing/late, {} stale, {} "
+             "malformed, "
              "{} FAULT reports, {} safe-zero commands\n",
              rows.size(), wall, static_cast<double>(rows.size()) / wall, static_cast<double>(rows.size()) * 1e-4 / wall,
              rows.empty() ? 0.0 : 1e6 * cpu / static_cast<double>(rows.size()), 1e-3 * static_cast<double>(l.p50_ns),
-             1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns), c.missing_commands, c.stale_commands,
-             c.malformed, c.faults_reported, c.safe_zero_commands);
+             1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns), c.missing_commands,
+             c.stale_commands, c.malformed, c.faults_reported, c.safe_zero_commands);
   if (realtime)
     fmt::print(stderr, "hil-plant: real time: {} deadline misses ({} periods skipped), latest wake-up {:.1f} us late\n",
                timer.deadline_misses(), timer.skipped_periods(), 1e-3 * static_cast<double>(timer.max_lateness_ns()));

@@ -3,7 +3,8 @@
 //
 //   servo-fw [--bus vcan0] [--node 1] [--params gains.toml] [--controller nn] [--scenario sine200]
 //            [--hold-ms 500] [--peer-timeout-s 2] [--out fw.csv]
-//            [--key-file drive.key | --dev-key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] | [--no-write-lock]
+//            [--key-file drive.key | --dev-key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] |
+//            [--no-write-lock]
 //            [--flash params.flash]
 //
 // Parameter writes, commits and mode changes need an unlock (docs/security.md): the drive's key
@@ -87,9 +88,11 @@ RunResult serve(const Options& o, hal::socketcan::CanSocket& can, Node& fw, std:
     if (!can.receive_wait(f, rx, std::chrono::microseconds(100))) {
       const auto ev = fw.on_idle(hil::monotonic_ns());
       if (ev == hil::NodeEvent::safe_zero)
-        fmt::print(stderr, "servo-fw: no SAMPLE for {:.1f} ms after index {}: DAC driven to zero (FAULT sent)\n", o.hold_ms, fw.last_index());
+        fmt::print(stderr, "servo-fw: no SAMPLE for {:.1f} ms after index {}: DAC driven to zero (FAULT sent)\n",
+                   o.hold_ms, fw.last_index());
       if (ev == hil::NodeEvent::peer_lost) {
-        fmt::print(stderr, "servo-fw: no SAMPLE frame from the plant for {:.1f} s{}: plant process gone? exiting\n", o.peer_timeout_s,
+        fmt::print(stderr, "servo-fw: no SAMPLE frame from the plant for {:.1f} s{}: plant process gone? exiting\n",
+                   o.peer_timeout_s,
                    fw.started() ? fmt::format(" (last index {})", fw.last_index()) : " (none ever arrived)");
         r.status = hostlib::code(hostlib::Exit::no_answer);
         break;
@@ -108,14 +111,16 @@ RunResult serve(const Options& o, hal::socketcan::CanSocket& can, Node& fw, std:
 
 void print_summary(const Node& fw, const RunResult& r) {
   const auto& c = fw.counters();
-  fmt::print(stderr,
-             "servo-fw: {} samples served, {} missed, {} stale/duplicate, {} malformed, {} other ids, {} safe-zero events; "
-             "CPU {:.2f} us per sample\n",
-             c.samples, c.missed, c.stale, c.malformed, c.unknown_ids, c.safe_zero_events,
-             c.samples ? 1e6 * r.cpu_s / static_cast<double>(c.samples) : 0.0);
+  fmt::print(
+      stderr,
+      "servo-fw: {} samples served, {} missed, {} stale/duplicate, {} malformed, {} other ids, {} safe-zero events; "
+      "CPU {:.2f} us per sample\n",
+      c.samples, c.missed, c.stale, c.malformed, c.unknown_ids, c.safe_zero_events,
+      c.samples ? 1e6 * r.cpu_s / static_cast<double>(c.samples) : 0.0);
   const auto l = r.in_to_out.summary();
-  fmt::print(stderr, "servo-fw: SAMPLE in -> COMMAND out p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us\n", 1e-3 * static_cast<double>(l.p50_ns),
-             1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns));
+  fmt::print(stderr, "servo-fw: SAMPLE in -> COMMAND out p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us\n",
+             1e-3 * static_cast<double>(l.p50_ns), 1e-3 * static_cast<double>(l.p99_ns),
+             1e-3 * static_cast<double>(l.max_ns));
 }
 
 int run(const Options& o) {
@@ -140,7 +145,8 @@ int run(const Options& o) {
   if (const params::SetCheck st = fw->loop().stage(set); !st.ok())
     throw std::invalid_argument(
         fmt::format("parameter {}: {}", params::kParamTable[st.bad_index].name, params::to_string(st.status)));
-  fmt::print(stderr, "servo-fw: node {} on {}, controller {}, waiting for SAMPLE frames\n", o.node, o.bus, set.get<params::ParamId::controller>());
+  fmt::print(stderr, "servo-fw: node {} on {}, controller {}, waiting for SAMPLE frames\n", o.node, o.bus,
+             set.get<params::ParamId::controller>());
 
   const RunResult r = serve(o, *can, *fw, set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>());
   print_summary(*fw, r);

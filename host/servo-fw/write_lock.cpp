@@ -47,14 +47,16 @@ std::unique_ptr<WriteLock> make_write_lock(const Options& o) {
     case unlock::ChallengeStart::ok:
       break;
     case unlock::ChallengeStart::store_failed:
-      fmt::print(stderr, "servo-fw: {}: cannot read or persist the challenge counter: the drive stays locked\n", o.epoch_file);
+      fmt::print(stderr, "servo-fw: {}: cannot read or persist the challenge counter: the drive stays locked\n",
+                 o.epoch_file);
       break;
     case unlock::ChallengeStart::no_entropy:
       throw std::invalid_argument(
           "the kernel gave no entropy (getrandom) and there is no --epoch-file: the unlock challenges would repeat "
           "after every restart; give --epoch-file FILE (a persisted boot counter)");
   }
-  fmt::print(stderr, "servo-fw: write lock on (device id {}, {}, unlock ends after {:.1f} s idle)\n", id, key_source, o.unlock_timeout_s);
+  fmt::print(stderr, "servo-fw: write lock on (device id {}, {}, unlock ends after {:.1f} s idle)\n", id, key_source,
+             o.unlock_timeout_s);
   return lock;
 }
 

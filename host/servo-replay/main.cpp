@@ -25,17 +25,25 @@ int main(int argc, char** argv) {
   std::string input_path, output_path, params_path, controller, scenario;
   std::vector<std::string> overrides;
   bool with_twin = false;
-  app.add_flag_callback("--list-params", [] {
-    fmt::print("{}", replay::parameter_table());
-    throw CLI::Success();
-  }, "print the parameter table (name, unit, default, range) and exit");
-  app.add_option("--input", input_path, "CSV with an adc_counts or an x_um column")->required()->check(CLI::ExistingFile);
+  app.add_flag_callback(
+      "--list-params",
+      [] {
+        fmt::print("{}", replay::parameter_table());
+        throw CLI::Success();
+      },
+      "print the parameter table (name, unit, default, range) and exit");
+  app.add_option("--input", input_path, "CSV with an adc_counts or an x_um column")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--out", output_path, "CSV to write (written atomically)")->required()->check(hostlib::output_file());
-  app.add_option("--params", params_path, "parameter file (TOML, user units); defaults otherwise")->check(CLI::ExistingFile);
+  app.add_option("--params", params_path, "parameter file (TOML, user units); defaults otherwise")
+      ->check(CLI::ExistingFile);
   app.add_option("--set", overrides, "NAME=VALUE in user units, applied after --params (repeatable)");
-  app.add_option("--controller", controller, "off | pid | nn (overrides the parameter file; default: the file's, else nn)")
+  app.add_option("--controller", controller,
+                 "off | pid | nn (overrides the parameter file; default: the file's, else nn)")
       ->check(CLI::IsMember({"off", "pid", "nn"}));
-  app.add_option("--scenario", scenario, "sine100 | sine200 | step0.5 | step5: sets the reference (default: the file's)")
+  app.add_option("--scenario", scenario,
+                 "sine100 | sine200 | step0.5 | step5: sets the reference (default: the file's)")
       ->check(CLI::IsMember({"sine100", "sine200", "step0.5", "step5"}));
   app.add_flag("--twin", with_twin, "also run the double-precision twin and add its command and estimates");
   if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
@@ -54,8 +62,11 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "servo-replay: {} samples ({:.4f} s), rms e {:.5f} um, {} at an ADC rail -> {}\n", counts.size(),
                static_cast<double>(counts.size()) * 1e-4, result.rms_error_um, result.over_range_samples, output_path);
     if (with_twin)
-      fmt::print(stderr, "servo-replay: largest |u - u_twin| {:.3g} V (DAC LSB {:.3g} V)\n", result.max_twin_difference_V,
-                 hostlib::to_user(*params::index_of(params::ParamId::dac_full_scale), set.get<params::ParamId::dac_full_scale>()) / 32768);
+      fmt::print(stderr, "servo-replay: largest |u - u_twin| {:.3g} V (DAC LSB {:.3g} V)\n",
+                 result.max_twin_difference_V,
+                 hostlib::to_user(*params::index_of(params::ParamId::dac_full_scale),
+                                  set.get<params::ParamId::dac_full_scale>()) /
+                     32768);
   } catch (...) {
     return hostlib::exit_code_for_current_exception("servo-replay");
   }

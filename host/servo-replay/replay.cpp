@@ -23,10 +23,11 @@ std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const 
     for (std::size_t i = 0; i < input.rows.size(); ++i) {
       const double v = input.rows[i][c];
       if (v != std::floor(v))
-        throw hostlib::CsvError(fmt::format("{}:{}: adc_counts: {} is not an integer count", input.source, input.line_numbers[i], v));
+        throw hostlib::CsvError(
+            fmt::format("{}:{}: adc_counts: {} is not an integer count", input.source, input.line_numbers[i], v));
       if (v < kAdcMin || v > kAdcMax)
-        throw hostlib::CsvError(fmt::format("{}:{}: adc_counts: {} is outside the 16-bit ADC's range [{}, {}]", input.source,
-                                            input.line_numbers[i], v, kAdcMin, kAdcMax));
+        throw hostlib::CsvError(fmt::format("{}:{}: adc_counts: {} is outside the 16-bit ADC's range [{}, {}]",
+                                            input.source, input.line_numbers[i], v, kAdcMin, kAdcMax));
       counts.push_back(static_cast<std::int32_t>(v));
     }
     return counts;
@@ -35,14 +36,17 @@ std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const 
     throw hostlib::CsvError(fmt::format("{}:1: needs an 'adc_counts' or an 'x_um' column", input.source));
   const std::size_t c = input.column("x_um");
   const double um_per_count = twin::param<params::ParamId::ldv_sensitivity>(set) * 10.0 / 32768.0;
-  for (const auto& row : input.rows) counts.push_back(static_cast<std::int32_t>(std::clamp(std::round(row[c] / um_per_count), kAdcMin, kAdcMax)));
+  for (const auto& row : input.rows)
+    counts.push_back(static_cast<std::int32_t>(std::clamp(std::round(row[c] / um_per_count), kAdcMin, kAdcMax)));
   return counts;
 }
 
-ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int32_t>& counts, const ReplayOptions& options) {
+ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int32_t>& counts,
+                        const ReplayOptions& options) {
   auto loop = std::make_unique<app::ServoLoop>();
   if (const params::SetCheck check = loop->stage(set); !check.ok())
-    throw std::runtime_error(fmt::format("parameter {}: {}", hostlib::info(check.bad_index).name, params::to_string(check.status)));
+    throw std::runtime_error(
+        fmt::format("parameter {}: {}", hostlib::info(check.bad_index).name, params::to_string(check.status)));
   twin::TwinLoop twin(set);
 
   ReplayResult result;
@@ -57,7 +61,8 @@ ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int3
     if (f.record.adc_counts >= 32767 || f.record.adc_counts <= -32768) ++result.over_range_samples;
     if (options.with_twin) {
       const twin::TwinSample t = twin.step(c);
-      result.max_twin_difference_V = std::max(result.max_twin_difference_V, std::abs(t.u_V - std::ldexp(f.record.u.raw, -27)));
+      result.max_twin_difference_V =
+          std::max(result.max_twin_difference_V, std::abs(t.u_V - std::ldexp(f.record.u.raw, -27)));
       result.twin.push_back({t.u_V, twin.estimates().sigma_hat, twin.estimates().m_hat, twin.estimates().phi_hat});
     }
     result.samples.push_back(f);
@@ -88,9 +93,11 @@ std::string parameter_table() {
   for (std::size_t i = 0; i < params::kParamCount; ++i) {
     const auto& p = hostlib::info(i);
     const bool is_enum = (p.flags & params::kFlagEnum) != 0;
-    const std::string range = is_enum ? hostlib::enum_choices(i)
-                                      : fmt::format("[{:.6g}, {:.6g}]", hostlib::to_user(i, p.min_raw), hostlib::to_user(i, p.max_raw));
-    const std::string def = is_enum ? hostlib::enum_name(i, defaults.raw[i]) : fmt::format("{:.7g}", hostlib::to_user(i, defaults.raw[i]));
+    const std::string range =
+        is_enum ? hostlib::enum_choices(i)
+                : fmt::format("[{:.6g}, {:.6g}]", hostlib::to_user(i, p.min_raw), hostlib::to_user(i, p.max_raw));
+    const std::string def =
+        is_enum ? hostlib::enum_name(i, defaults.raw[i]) : fmt::format("{:.7g}", hostlib::to_user(i, defaults.raw[i]));
     out += fmt::format("{:<22} {:<8} {:<12} {:<24} {}{}\n", p.name, p.unit.empty() ? "-" : p.unit, def, range, p.help,
                        (p.flags & params::kFlagStopToChange) ? " (changed only while stopped)" : "");
   }

@@ -34,7 +34,8 @@ struct ReplayResult {
 // it reads a rail, as the ADC would). Throws hostlib::CsvError naming file and line.
 std::vector<std::int32_t> adc_counts_from(const hostlib::CsvTable& input, const params::ParamSet& set);
 
-ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int32_t>& counts, const ReplayOptions& options);
+ReplayResult run_replay(const params::ParamSet& set, const std::vector<std::int32_t>& counts,
+                        const ReplayOptions& options);
 
 std::string to_csv(const ReplayResult& result);
 

@@ -18,19 +18,24 @@
 namespace un = hddservo::unlock;
 
 int main(int argc, char** argv) {
-  CLI::App app{"Response to a drive's unlock challenge: SipHash-2-4(key, \"HDDSUNLK\" || challenge || device id || purpose)"};
+  CLI::App app{
+      "Response to a drive's unlock challenge: SipHash-2-4(key, \"HDDSUNLK\" || challenge || device id || purpose)"};
   hddservo::hostlib::setup_cli(app);
   std::string key_file, challenge_hex;
   std::uint32_t device_id = 0;
   unsigned purpose = 1;
   unsigned node = 0;
-  app.add_option("--key-file", key_file, "file with the drive's 128-bit key as 32 hex digits")->required()->check(CLI::ExistingFile);
+  app.add_option("--key-file", key_file, "file with the drive's 128-bit key as 32 hex digits")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--challenge", challenge_hex, "the CHALLENGE payload, 16 hex digits in frame order (as candump shows)")
       ->required();
   app.add_option("--device-id", device_id, "the drive's 32-bit device id (its node id on the bench)")->required();
   app.add_option("--purpose", purpose, "1 = configure (parameter writes, commits, mode changes)")
       ->check(CLI::IsMember({1u}));
-  app.add_option("--cansend-node", node, "print the whole UNLOCK_RESPONSE frame for this node (1..15), e.g. 681#... (default 0: only the response)")
+  app.add_option(
+         "--cansend-node", node,
+         "print the whole UNLOCK_RESPONSE frame for this node (1..15), e.g. 681#... (default 0: only the response)")
       ->check(CLI::Range(1u, 15u));
   if (const auto status = hddservo::hostlib::parse_cli(app, argc, argv)) return *status;
 
@@ -48,8 +53,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "servo-unlock-response: the challenge must be 8 bytes as 16 hex digits\n");
     return hddservo::hostlib::code(hddservo::hostlib::Exit::bad_input);
   }
-  const un::Tag response =
-      un::compute_response(*key, *challenge, device_id, static_cast<un::Purpose>(purpose));
+  const un::Tag response = un::compute_response(*key, *challenge, device_id, static_cast<un::Purpose>(purpose));
   if (node != 0)
     fmt::print("{}\n", un::cansend_frame(static_cast<std::uint8_t>(node), response));
   else

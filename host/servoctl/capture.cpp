@@ -30,7 +30,8 @@ double parse_number(const std::string& text, const std::string& what) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (text.empty() || used != text.size() || !std::isfinite(v)) throw std::invalid_argument(fmt::format("{}: '{}' is not a number", what, text));
+  if (text.empty() || used != text.size() || !std::isfinite(v))
+    throw std::invalid_argument(fmt::format("{}: '{}' is not a number", what, text));
   return v;
 }
 
@@ -44,7 +45,8 @@ TriggerSpec parse_trigger(const std::string& spec) {
   if (!p.empty() && p[0] == "step" && p.size() <= 2) {
     t.kind = Trigger::step;
     const double level = p.size() == 2 ? parse_number(p[1], "--trigger step level") : 0.25;
-    if (level <= 0) throw std::invalid_argument(fmt::format("--trigger step:{}: the reference jump must be above 0 um", p[1]));
+    if (level <= 0)
+      throw std::invalid_argument(fmt::format("--trigger step:{}: the reference jump must be above 0 um", p[1]));
     t.level = hil::raw_value(Signal::x_d, level);
     return t;
   }
@@ -56,15 +58,20 @@ TriggerSpec parse_trigger(const std::string& spec) {
     t.level = hil::raw_value(t.signal, parse_number(p[2], "--trigger level"));
     return t;
   }
-  throw std::invalid_argument(fmt::format("--trigger '{}': expected now, step[:LEVEL_um], rising:SIGNAL:LEVEL or falling:SIGNAL:LEVEL", spec));
+  throw std::invalid_argument(
+      fmt::format("--trigger '{}': expected now, step[:LEVEL_um], rising:SIGNAL:LEVEL or falling:SIGNAL:LEVEL", spec));
 }
 
 const char* state_name(std::uint8_t s) {
   switch (static_cast<CaptureState>(s)) {
-    case CaptureState::idle: return "idle";
-    case CaptureState::armed: return "armed, waiting for the trigger";
-    case CaptureState::recording: return "recording";
-    case CaptureState::done: return "done";
+    case CaptureState::idle:
+      return "idle";
+    case CaptureState::armed:
+      return "armed, waiting for the trigger";
+    case CaptureState::recording:
+      return "recording";
+    case CaptureState::done:
+      return "done";
   }
   return "?";
 }
@@ -75,7 +82,8 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
   TriggerSpec trig;
   try {
     mask = hil::signal_mask(cli.signals, true);
-    if (cli.samples < 1 || cli.samples > 65535) throw std::invalid_argument(fmt::format("--samples {}: must be 1..65535", cli.samples));
+    if (cli.samples < 1 || cli.samples > 65535)
+      throw std::invalid_argument(fmt::format("--samples {}: must be 1..65535", cli.samples));
     trig = parse_trigger(cli.trigger);
   } catch (const std::exception& e) {
     fmt::print(stderr, "servoctl capture: {}\n", e.what());
@@ -97,19 +105,25 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
   try {
     if (trig.kind != Trigger::now) {
       const auto l = link->ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, trig.level}, on_value);
-      if (l.status != params::ParamStatus::ok) throw Refused(fmt::format("capture level: refused: {}", params::to_string(l.status)));
+      if (l.status != params::ParamStatus::ok)
+        throw Refused(fmt::format("capture level: refused: {}", params::to_string(l.status)));
     }
     const auto a = link->ask({TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(trig.kind),
                               static_cast<std::uint8_t>(trig.signal), 0},
                              on_value);
     if (a.status == params::ParamStatus::out_of_range)
-      throw Refused(fmt::format("capture: refused: {} samples of {} signal(s) do not fit the drive's capture buffer (at most {} samples of {} signal(s))",
-                                cli.samples, n_signals, a.data, n_signals));
+      throw Refused(
+          fmt::format("capture: refused: {} samples of {} signal(s) do not fit the drive's capture buffer (at most {} "
+                      "samples of {} signal(s))",
+                      cli.samples, n_signals, a.data, n_signals));
     if (a.status != params::ParamStatus::ok)
-      throw Refused(fmt::format("capture: refused: {} (signals {}, trigger {})", params::to_string(a.status), cli.signals, cli.trigger));
-    fmt::print(stderr, "servoctl capture: armed: {} samples of {} at 10 kHz, trigger {}\n", samples, cli.signals, cli.trigger);
+      throw Refused(fmt::format("capture: refused: {} (signals {}, trigger {})", params::to_string(a.status),
+                                cli.signals, cli.trigger));
+    fmt::print(stderr, "servoctl capture: armed: {} samples of {} at 10 kHz, trigger {}\n", samples, cli.signals,
+               cli.trigger);
     // Wait for the trigger and the recording.
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(cli.wait_s * 1e9));
+    const auto give_up =
+        std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(cli.wait_s * 1e9));
     std::uint8_t last_state = 0xFF;
     std::uint32_t last_shown = 0;
     for (;;) {
@@ -120,11 +134,13 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
         last_shown = s.data;
       }
       if (s.arg == static_cast<std::uint8_t>(CaptureState::done)) break;
-      if (s.arg == static_cast<std::uint8_t>(CaptureState::idle)) throw Refused("capture: the drive reports no capture (aborted by someone else?)");
+      if (s.arg == static_cast<std::uint8_t>(CaptureState::idle))
+        throw Refused("capture: the drive reports no capture (aborted by someone else?)");
       if (std::chrono::steady_clock::now() > give_up) {
         (void)link->ask({TelemetryCommand::capture_abort, 0, 0, 0, 0, 0, 0}, on_value);
-        throw NoAnswer(fmt::format("capture: {} after {:.1f} s (the drive runs no samples, or the trigger never came); aborted",
-                                   state_name(s.arg), cli.wait_s));
+        throw NoAnswer(
+            fmt::format("capture: {} after {:.1f} s (the drive runs no samples, or the trigger never came); aborted",
+                        state_name(s.arg), cli.wait_s));
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -137,9 +153,11 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
       bool complete = false;
       for (int attempt = 0; attempt < 4 && !complete; ++attempt) {
         if (attempt > 0) ++retries;
-        const auto u = link->ask({TelemetryCommand::capture_upload, 0, static_cast<std::uint16_t>(first), static_cast<std::uint16_t>(count), 0, 0, 0},
+        const auto u = link->ask({TelemetryCommand::capture_upload, 0, static_cast<std::uint16_t>(first),
+                                  static_cast<std::uint16_t>(count), 0, 0, 0},
                                  on_value);
-        if (u.status != params::ParamStatus::ok) throw Refused(fmt::format("capture upload: refused: {}", params::to_string(u.status)));
+        if (u.status != params::ParamStatus::ok)
+          throw Refused(fmt::format("capture upload: refused: {}", params::to_string(u.status)));
         // Until every frame of the chunk is in, or 200 ms without any.
         for (int quiet = 0; quiet < 10 && got.missing_in(first, count) > 0; ++quiet)
           link->receive_for(std::chrono::milliseconds(20), on_value, std::chrono::milliseconds(20));
@@ -153,8 +171,10 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
     }
     const std::uint32_t missing = got.missing_in(0, samples);
     hostlib::write_file_atomically(cli.out, got.csv(first_index));
-    fmt::print(stderr, "servoctl capture: {} samples from index {} into {}; {} chunk(s) asked again, {} sample(s) missing, {} inconsistent frame(s)\n",
-                 samples, first_index, cli.out, retries, missing, got.inconsistent());
+    fmt::print(stderr,
+               "servoctl capture: {} samples from index {} into {}; {} chunk(s) asked again, {} sample(s) missing, {} "
+               "inconsistent frame(s)\n",
+               samples, first_index, cli.out, retries, missing, got.inconsistent());
     return hostlib::code(missing || got.inconsistent() ? hostlib::Exit::data_lost : hostlib::Exit::ok);
   } catch (...) {
     return exit_code_for_current_exception();

@@ -35,7 +35,8 @@ inline int exit_code_for_current_exception() { return hostlib::exit_code_for_cur
 
 class Drive {
  public:
-  Drive(hal::socketcan::CanSocket& can, std::uint8_t node, std::chrono::milliseconds timeout) : can_(can), node_(node), timeout_(timeout) {}
+  Drive(hal::socketcan::CanSocket& can, std::uint8_t node, std::chrono::milliseconds timeout)
+      : can_(can), node_(node), timeout_(timeout) {}
 
   ParamResponse ask(ParamRequest q) {
     q.seq = ++seq_;
@@ -87,12 +88,22 @@ class Drive {
     const auto info = ok(ask({ParamCommand::get_info, 0, 0, 0, 0}), "get_info");
     for (std::uint8_t i = 0; i < info.arg; ++i) {
       const auto h = ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeHeader, 0}), "describe").data;
-      Param p{static_cast<std::uint8_t>(h & 0xFF), static_cast<std::int8_t>((h >> 8) & 0xFF), static_cast<std::uint8_t>((h >> 16) & 0xFF), {}, {}, 0, 0, 0};
+      Param p{static_cast<std::uint8_t>(h & 0xFF),
+              static_cast<std::int8_t>((h >> 8) & 0xFF),
+              static_cast<std::uint8_t>((h >> 16) & 0xFF),
+              {},
+              {},
+              0,
+              0,
+              0};
       p.name = text(i, protocol::kDescribeNameChunk);
       p.unit = text(i, protocol::kDescribeUnitChunk);
-      p.min = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMin, 0}), "describe").data);
-      p.max = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMax, 0}), "describe").data);
-      p.def = static_cast<std::int32_t>(ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeDefault, 0}), "describe").data);
+      p.min = static_cast<std::int32_t>(
+          ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMin, 0}), "describe").data);
+      p.max = static_cast<std::int32_t>(
+          ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeMax, 0}), "describe").data);
+      p.def = static_cast<std::int32_t>(
+          ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeDefault, 0}), "describe").data);
       table_.push_back(p);
     }
     return table_;
@@ -105,7 +116,8 @@ class Drive {
   }
 
   static ParamResponse ok(const ParamResponse& r, const char* what) {
-    if (r.status != params::ParamStatus::ok) throw Refused(fmt::format("{}: refused: {}", what, params::to_string(r.status)));
+    if (r.status != params::ParamStatus::ok)
+      throw Refused(fmt::format("{}: refused: {}", what, params::to_string(r.status)));
     return r;
   }
 
@@ -113,7 +125,8 @@ class Drive {
   std::string text(std::uint8_t index, std::uint8_t base) {
     std::string s;
     for (std::uint8_t k = 0; k < protocol::kMaxNameChunks; ++k) {
-      const auto c = ok(ask({ParamCommand::describe, 0, index, static_cast<std::uint8_t>(base + k), 0}), "describe").data;
+      const auto c =
+          ok(ask({ParamCommand::describe, 0, index, static_cast<std::uint8_t>(base + k), 0}), "describe").data;
       for (int b = 0; b < 4; ++b) {
         const char ch = static_cast<char>((c >> (8 * b)) & 0xFF);
         if (ch == 0) return s;
@@ -126,13 +139,15 @@ class Drive {
   SecurityAnswer security_exchange(const hal::CanFrame& f, security::SecurityCommand expect) {
     SecurityAnswer a;
     exchange(f, [&](const hal::CanFrame& in) {
-      if (expect == security::SecurityCommand::challenge_request && in.id == protocol::frame_id(security::kChallengeBase, node_) &&
+      if (expect == security::SecurityCommand::challenge_request &&
+          in.id == protocol::frame_id(security::kChallengeBase, node_) &&
           security::decode_challenge(in.data.data(), in.length, a.challenge) == protocol::DecodeError::none) {
         a.is_challenge = true;
         return true;
       }
       return in.id == protocol::frame_id(security::kSecurityAckBase, node_) &&
-             security::decode(in.data.data(), in.length, a.ack) == protocol::DecodeError::none && a.ack.command == expect;
+             security::decode(in.data.data(), in.length, a.ack) == protocol::DecodeError::none &&
+             a.ack.command == expect;
     });
     return a;
   }
@@ -140,7 +155,8 @@ class Drive {
   // Sends f and waits for the first classic standard frame `match` accepts (others are skipped).
   template <class Match>
   void exchange(const hal::CanFrame& f, Match match) {
-    send_and_wait(can_, f, node_, timeout_, [&](const hal::CanFrame& in) { return !in.extended && !in.fd && match(in); });
+    send_and_wait(can_, f, node_, timeout_,
+                  [&](const hal::CanFrame& in) { return !in.extended && !in.fd && match(in); });
   }
 
   hal::socketcan::CanSocket& can_;
@@ -150,9 +166,13 @@ class Drive {
   std::vector<Param> table_;
 };
 
-inline double user(const Drive::Param& p, std::int32_t raw) { return std::ldexp(static_cast<double>(raw), -p.frac_bits); }
+inline double user(const Drive::Param& p, std::int32_t raw) {
+  return std::ldexp(static_cast<double>(raw), -p.frac_bits);
+}
 // The host's table entry of the same name (for the names of enumerated values), if it has one.
-inline std::optional<std::size_t> local_index(const Drive::Param& p) { return params::index_of(std::string_view(p.name)); }
+inline std::optional<std::size_t> local_index(const Drive::Param& p) {
+  return params::index_of(std::string_view(p.name));
+}
 inline std::string shown(const Drive::Param& p, std::int32_t raw) {
   if (const auto i = local_index(p); i && (p.flags & params::kFlagEnum)) {
     const std::string name = hostlib::enum_name(*i, raw);
@@ -165,8 +185,8 @@ inline std::string shown(const Drive::Param& p, std::int32_t raw) {
 inline std::int32_t raw_value(const Drive::Param& p, double v) {
   const double raw = std::round(std::ldexp(v, p.frac_bits));
   if (!std::isfinite(v) || raw < p.min || raw > p.max)
-    throw std::invalid_argument(fmt::format("{}: {:.6g} is outside [{:.6g}, {:.6g}]{}{}", p.name, v, user(p, p.min), user(p, p.max),
-                                            p.unit.empty() ? "" : " ", p.unit));
+    throw std::invalid_argument(fmt::format("{}: {:.6g} is outside [{:.6g}, {:.6g}]{}{}", p.name, v, user(p, p.min),
+                                            user(p, p.max), p.unit.empty() ? "" : " ", p.unit));
   return static_cast<std::int32_t>(raw);
 }
 inline std::int32_t parse_value(const Drive::Param& p, const std::string& text) {
@@ -182,7 +202,8 @@ inline std::int32_t parse_value(const Drive::Param& p, const std::string& text) 
   }
   if (text.empty() || used != text.size()) {
     if ((p.flags & params::kFlagEnum) && i)
-      throw std::invalid_argument(fmt::format("{}: '{}' is not one of its choices ({}, or their numbers)", p.name, text, hostlib::enum_choices(*i)));
+      throw std::invalid_argument(fmt::format("{}: '{}' is not one of its choices ({}, or their numbers)", p.name, text,
+                                              hostlib::enum_choices(*i)));
     throw std::invalid_argument(fmt::format("{}: '{}' is not a number", p.name, text));
   }
   return raw_value(p, v);

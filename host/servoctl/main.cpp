@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
   int timeout_ms = 500;
   app.add_option("--bus", bus, "CAN interface");
   app.add_option("--node", node, "drive node id 1..15")->check(hostlib::in_range(1, 15));
-  app.add_option("--timeout-ms", timeout_ms, "how long to wait for each answer")->check(hostlib::in_range(1, 600000, "ms"));
+  app.add_option("--timeout-ms", timeout_ms, "how long to wait for each answer")
+      ->check(hostlib::in_range(1, 600000, "ms"));
   app.require_subcommand(1);
   auto* list = app.add_subcommand("list", "every parameter: name, value, unit, limits, default");
   std::string name, value_text;
@@ -52,7 +53,8 @@ int main(int argc, char** argv) {
   auto* get = app.add_subcommand("get", "read a parameter (active set, or --staged)");
   get->add_option("NAME", name)->required();
   get->add_flag("--staged", staged, "the staged value instead of the active one");
-  auto* set = app.add_subcommand("set", "stage a value in user units, or a name for a choice: set controller pid (commit applies it)");
+  auto* set = app.add_subcommand(
+      "set", "stage a value in user units, or a name for a choice: set controller pid (commit applies it)");
   set->add_option("NAME", name)->required();
   set->add_option("VALUE", value_text)->required();
   auto* commit = app.add_subcommand("commit", "apply the staged set at the next sample boundary");
@@ -76,8 +78,9 @@ int main(int argc, char** argv) {
   std::unique_ptr<hal::socketcan::CanSocket> can;
   try {
     hal::socketcan::CanSocketOptions o;
-    o.filters = {hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, static_cast<std::uint8_t>(node)), 0x7FF, false},
-                 hal::CanFilter{protocol::frame_id(security::kChallengeBase, static_cast<std::uint8_t>(node)), 0x7FF, false}};
+    o.filters = {
+        hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, static_cast<std::uint8_t>(node)), 0x7FF, false},
+        hal::CanFilter{protocol::frame_id(security::kChallengeBase, static_cast<std::uint8_t>(node)), 0x7FF, false}};
     can = std::make_unique<hal::socketcan::CanSocket>(bus, o);
   } catch (const std::exception& e) {
     fmt::print(stderr, "servoctl: {}\n", e.what());
@@ -89,13 +92,15 @@ int main(int argc, char** argv) {
     } else if (list->parsed()) {
       fmt::print("{:<22} {:<20} {:<26} {}\n", "name", "value", "range", "default");
       for (const auto& p : drive.table()) {
-        const auto v = static_cast<std::int32_t>(Drive::ok(drive.ask({ParamCommand::read, 0, p.id, 0, 0}), "read").data);
-        fmt::print("{:<22} {:<20} {:<26} {}\n", p.name, shown(p, v), fmt::format("[{:.6g}, {:.6g}]", user(p, p.min), user(p, p.max)),
-                   shown(p, p.def));
+        const auto v =
+            static_cast<std::int32_t>(Drive::ok(drive.ask({ParamCommand::read, 0, p.id, 0, 0}), "read").data);
+        fmt::print("{:<22} {:<20} {:<26} {}\n", p.name, shown(p, v),
+                   fmt::format("[{:.6g}, {:.6g}]", user(p, p.min), user(p, p.max)), shown(p, p.def));
       }
     } else if (get->parsed()) {
       const auto& p = drive.find(name);
-      const auto r = Drive::ok(drive.ask({ParamCommand::read, 0, p.id, static_cast<std::uint8_t>(staged ? 1 : 0), 0}), "read");
+      const auto r =
+          Drive::ok(drive.ask({ParamCommand::read, 0, p.id, static_cast<std::uint8_t>(staged ? 1 : 0), 0}), "read");
       fmt::print("{} = {}\n", p.name, shown(p, static_cast<std::int32_t>(r.data)));
     } else if (set->parsed()) {
       const auto& p = drive.find(name);
@@ -103,14 +108,18 @@ int main(int argc, char** argv) {
       Drive::ok(r, fmt::format("set {}", p.name).c_str());
       fmt::print("{} staged = {} (commit to apply)\n", p.name, shown(p, static_cast<std::int32_t>(r.data)));
     } else if (commit->parsed() || rollback->parsed() || discard->parsed()) {
-      const ParamCommand c = commit->parsed() ? ParamCommand::commit : rollback->parsed() ? ParamCommand::rollback : ParamCommand::discard;
+      const ParamCommand c = commit->parsed()     ? ParamCommand::commit
+                             : rollback->parsed() ? ParamCommand::rollback
+                                                  : ParamCommand::discard;
       const char* what = commit->parsed() ? "commit" : rollback->parsed() ? "rollback" : "discard";
       const auto r = drive.ask({c, 0, 0, 0, 0});
       if (r.status == params::ParamStatus::wrong_state && r.arg == 0)
-        throw Refused(fmt::format("{}: refused: the previous commit has not reached a sample boundary yet (is the loop running?)", what));
+        throw Refused(fmt::format(
+            "{}: refused: the previous commit has not reached a sample boundary yet (is the loop running?)", what));
       if (r.status != params::ParamStatus::ok && r.arg != 0) {
         for (const auto& p : drive.table())
-          if (p.id == r.arg) throw Refused(fmt::format("{}: refused: {} ({})", what, params::to_string(r.status), p.name));
+          if (p.id == r.arg)
+            throw Refused(fmt::format("{}: refused: {} ({})", what, params::to_string(r.status), p.name));
       }
       Drive::ok(r, what);
       fmt::print("{}: ok, generation {}\n", what, r.data);

@@ -14,10 +14,12 @@ namespace servoctl {
 namespace {
 
 // Stages `writes` and commits them; returns the generation the next sample runs with.
-std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::string, double>>& writes, const char* what) {
+std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::string, double>>& writes,
+                               const char* what) {
   const auto state = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
   if (state.status == params::ParamStatus::ok && (state.arg & protocol::kStateStagedChanges))
-    throw Refused(fmt::format("{}: refused: the drive holds staged changes that are not committed (servoctl commit or discard first)", what));
+    throw Refused(fmt::format(
+        "{}: refused: the drive holds staged changes that are not committed (servoctl commit or discard first)", what));
   std::vector<std::pair<const Drive::Param*, std::int32_t>> raw;
   for (const auto& [name, v] : writes) {
     const auto& p = drive.find(name);
@@ -54,11 +56,15 @@ void ModeCommands::add(CLI::App& app) {
   controller->add_option("LAW", law)->required()->check(CLI::IsMember({"off", "pid", "nn", "pid_ff", "pid_dob"}));
   start = mode->add_subcommand("start", "run the loop with a controller: pid | nn");
   start->add_option("LAW", law)->required()->check(CLI::IsMember({"pid", "nn", "pid_ff", "pid_dob"}));
-  stop = mode->add_subcommand("stop", "controller off (zero VCM current): the stopped state, in which board scaling may change");
+  stop = mode->add_subcommand(
+      "stop", "controller off (zero VCM current): the stopped state, in which board scaling may change");
   reference = mode->add_subcommand("reference", "reference type and shape (committed as one set)");
   reference->add_option("TYPE", ref_type)->required()->check(CLI::IsMember({"constant", "sine", "square", "step"}));
-  reference->add_option("--amplitude-um", amplitude_um, "A: sine offset + A sin(pi f t); square / step between offset and offset + A (default: unchanged)");
-  reference->add_option("--freq-hz", freq_hz, "f as in the paper: sin(pi f t); the square wave switches every 1/f s (default: unchanged)");
+  reference->add_option(
+      "--amplitude-um", amplitude_um,
+      "A: sine offset + A sin(pi f t); square / step between offset and offset + A (default: unchanged)");
+  reference->add_option("--freq-hz", freq_hz,
+                        "f as in the paper: sin(pi f t); the square wave switches every 1/f s (default: unchanged)");
   reference->add_option("--offset-um", offset_um, "offset (default: unchanged)");
   adaptation = mode->add_subcommand("adaptation", "adaptive NN estimates: freeze | resume | reset");
   adaptation->add_option("WHAT", adapt_what)->required()->check(CLI::IsMember({"freeze", "resume", "reset"}));
@@ -81,7 +87,7 @@ bool ModeCommands::run(Drive& drive) {
     const auto g = stage_and_commit(drive, w, "mode reference");
     fmt::print("mode reference: {}, committed as generation {}\n", ref_type, g);
   } else if (adaptation->parsed()) {
-    const std::uint8_t v = adapt_what == "freeze" ? protocol::kAdaptationFreeze
+    const std::uint8_t v = adapt_what == "freeze"   ? protocol::kAdaptationFreeze
                            : adapt_what == "resume" ? protocol::kAdaptationRun
                                                     : protocol::kAdaptationReset;
     Drive::ok(drive.ask({ParamCommand::mode, 0, protocol::kModeAdaptation, v, 0}), "mode adaptation");

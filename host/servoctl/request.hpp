@@ -23,9 +23,10 @@ void send_and_wait(hddservo::hal::socketcan::CanSocket& can, const hddservo::hal
   for (;;) {
     const auto left = deadline - std::chrono::steady_clock::now();
     hddservo::hal::CanFrame in;
-    if (left <= std::chrono::nanoseconds::zero() || !can.receive_wait(in, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
-      throw NoAnswer(fmt::format("no answer from node {} on {} within {} ms: is the drive (servo-fw) running?", node, can.interface_name(),
-                                 timeout.count()));
+    if (left <= std::chrono::nanoseconds::zero() ||
+        !can.receive_wait(in, std::chrono::duration_cast<std::chrono::nanoseconds>(left)))
+      throw NoAnswer(fmt::format("no answer from node {} on {} within {} ms: is the drive (servo-fw) running?", node,
+                                 can.interface_name(), timeout.count()));
     if (accept(in)) return;
   }
 }

@@ -24,7 +24,9 @@ std::string hex(const std::uint8_t* b, std::size_t n) {
 
 std::string describe(const SecurityAck& a) {
   if (a.unlock_left_100ms == security::kNoWriteLock) return "no write lock fitted (bench drive: writes are open)";
-  std::string s = a.unlock_left_100ms ? fmt::format("unlocked, {:.1f} s left before the idle timeout", a.unlock_left_100ms / 10.0) : "locked";
+  std::string s = a.unlock_left_100ms
+                      ? fmt::format("unlocked, {:.1f} s left before the idle timeout", a.unlock_left_100ms / 10.0)
+                      : "locked";
   if (a.failures) s += fmt::format(", {} consecutive wrong response(s)", a.failures);
   if (a.backoff_left_100ms) s += fmt::format(", backing off for {:.1f} s", a.backoff_left_100ms / 10.0);
   return s;
@@ -37,9 +39,13 @@ void refused_if(const SecurityAck& a, const char* what) {
 }  // namespace
 
 void SecurityCommands::add(CLI::App& app) {
-  unlock = app.add_subcommand("unlock", "unlock parameter writes: challenge-response with the drive's key (the key never goes on the bus)");
-  unlock->add_option("--key-file", key_file, "the drive's key: 32 hex digits ('#' comment lines allowed)")->required()->check(CLI::ExistingFile);
-  unlock->add_option("--device-id", device_id, "the drive's device id (default: its node id)")->check(CLI::Range(0LL, 0xFFFFFFFFLL));
+  unlock = app.add_subcommand(
+      "unlock", "unlock parameter writes: challenge-response with the drive's key (the key never goes on the bus)");
+  unlock->add_option("--key-file", key_file, "the drive's key: 32 hex digits ('#' comment lines allowed)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  unlock->add_option("--device-id", device_id, "the drive's device id (default: its node id)")
+      ->check(CLI::Range(0LL, 0xFFFFFFFFLL));
   lock = app.add_subcommand("lock", "end the unlock now");
   status = app.add_subcommand("status", "write lock, staged changes, generation, what the drive booted from");
 }
@@ -54,7 +60,8 @@ bool SecurityCommands::run(Drive& drive) {
     if (!key) throw std::invalid_argument(error);
     const auto id = device_id >= 0 ? static_cast<std::uint32_t>(device_id) : static_cast<std::uint32_t>(drive.node());
     const auto t0 = std::chrono::steady_clock::now();
-    const auto c = drive.ask_security({SecurityCommand::challenge_request, static_cast<std::uint8_t>(security::Purpose::configure)});
+    const auto c = drive.ask_security(
+        {SecurityCommand::challenge_request, static_cast<std::uint8_t>(security::Purpose::configure)});
     if (!c.is_challenge) {
       refused_if(c.ack, "unlock");
       fmt::print("unlock: {}\n", describe(c.ack));
@@ -65,7 +72,7 @@ bool SecurityCommands::run(Drive& drive) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     refused_if(a.ack, "unlock");
     fmt::print("unlocked: {} (challenge {}, response {}, round trip {:.2f} ms)\n", describe(a.ack),
-                hex(c.challenge.data(), c.challenge.size()), hex(r.data(), r.size()), ms);
+               hex(c.challenge.data(), c.challenge.size()), hex(r.data(), r.size()), ms);
     return true;
   }
   if (lock->parsed()) {
@@ -81,20 +88,23 @@ bool SecurityCommands::run(Drive& drive) {
     const auto g = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
     if (g.status != params::ParamStatus::ok) return true;  // a drive without STATE
     if (g.arg & protocol::kStateWriteLock)
-      fmt::print("key: {}\n", (g.arg & protocol::kStateDevelopmentKey)
-                                  ? "the published DEVELOPMENT key (bench only: anyone on the bus can unlock this drive)"
-                                  : "the drive's own key");
+      fmt::print("key: {}\n",
+                 (g.arg & protocol::kStateDevelopmentKey)
+                     ? "the published DEVELOPMENT key (bench only: anyone on the bus can unlock this drive)"
+                     : "the drive's own key");
     else
       fmt::print("key: none (no write lock: writes are open to anyone on the bus)\n");
     fmt::print("generation: {}{}\n", g.data, (g.arg & protocol::kStateCommitPending) ? " (a commit is pending)" : "");
-    fmt::print("staged changes: {}\n", (g.arg & protocol::kStateStagedChanges) ? "yes (commit or discard them)" : "none");
+    fmt::print("staged changes: {}\n",
+               (g.arg & protocol::kStateStagedChanges) ? "yes (commit or discard them)" : "none");
     const auto b = drive.ask({ParamCommand::state, 0, protocol::kStateBoot, 0, 0});
     if (!(g.arg & protocol::kStateStorage) || b.arg == protocol::kNoStorage) {
       fmt::print("storage: none\n");
     } else if (b.arg <= 1) {
       fmt::print("storage: booted from slot {}, generation {}\n", b.arg == 0 ? "A" : "B", b.data);
     } else if (b.arg <= static_cast<std::uint8_t>(persist::LoadStatus::defaults_flash_error)) {
-      fmt::print("storage: booted with the table {}\n", persist::to_string(static_cast<persist::LoadStatus>(b.arg)).data());
+      fmt::print("storage: booted with the table {}\n",
+                 persist::to_string(static_cast<persist::LoadStatus>(b.arg)).data());
     }
     return true;
   }

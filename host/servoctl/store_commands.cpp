@@ -17,17 +17,21 @@ std::string slot_name(std::uint8_t s) { return s == 0 ? "A" : s == 1 ? "B" : fmt
 void StoreCommands::add(CLI::App& app) {
   save = app.add_subcommand("save", "write the active set to the drive's non-volatile storage");
   load = app.add_subcommand("load", "stage the stored set (commit applies it)");
-  defaults = app.add_subcommand("defaults", "stage the table defaults (commit applies them; save after that to store them)");
+  defaults =
+      app.add_subcommand("defaults", "stage the table defaults (commit applies them; save after that to store them)");
 }
 
 bool StoreCommands::run(Drive& drive) {
   if (save->parsed()) {
     const auto r = drive.ask({ParamCommand::save, 0, 0, 0, 0});
     if (r.status == params::ParamStatus::wrong_state) {
-      if (r.arg == protocol::kNoStorage) throw Refused("save: refused: the drive has no parameter storage (servo-fw --flash FILE)");
+      if (r.arg == protocol::kNoStorage)
+        throw Refused("save: refused: the drive has no parameter storage (servo-fw --flash FILE)");
       const auto s = static_cast<persist::SaveStatus>(r.arg);
-      std::string why(r.arg <= static_cast<std::uint8_t>(persist::SaveStatus::verify_failed) ? persist::to_string(s) : "unknown save status");
-      if (s == persist::SaveStatus::flash_error && r.data <= static_cast<std::uint32_t>(hal::FlashStatus::hardware_error))
+      std::string why(r.arg <= static_cast<std::uint8_t>(persist::SaveStatus::verify_failed) ? persist::to_string(s)
+                                                                                             : "unknown save status");
+      if (s == persist::SaveStatus::flash_error &&
+          r.data <= static_cast<std::uint32_t>(hal::FlashStatus::hardware_error))
         why += fmt::format(" ({})", hal::to_string(static_cast<hal::FlashStatus>(r.data)));
       throw Refused(fmt::format("save: failed: {}; the previously stored set is intact", why));
     }
@@ -37,9 +41,11 @@ bool StoreCommands::run(Drive& drive) {
   }
   if (load->parsed()) {
     const auto r = drive.ask({ParamCommand::load, 0, 0, 0, 0});
-    if (r.status == params::ParamStatus::wrong_state) throw Refused(fmt::format("load: nothing loaded: {}", load_status(r.arg)));
+    if (r.status == params::ParamStatus::wrong_state)
+      throw Refused(fmt::format("load: nothing loaded: {}", load_status(r.arg)));
     Drive::ok(r, "load");
-    fmt::print("load: staged the stored set of slot {}, generation {} (commit to apply, discard to drop)\n", slot_name(r.arg), r.data);
+    fmt::print("load: staged the stored set of slot {}, generation {} (commit to apply, discard to drop)\n",
+               slot_name(r.arg), r.data);
     return true;
   }
   if (defaults->parsed()) {

@@ -46,11 +46,13 @@ class TelemetryLink {
   // to on_value. Throws hostlib::NoCan from the constructor when the interface cannot be opened.
   protocol::TelemetryResponse ask(protocol::TelemetryRequest q, const OnValue& on_value);
   // Data frames for up to `wait` (returns early after `quiet` without any frame, if given).
-  void receive_for(std::chrono::nanoseconds wait, const OnValue& on_value, std::chrono::nanoseconds quiet = std::chrono::nanoseconds::max());
+  void receive_for(std::chrono::nanoseconds wait, const OnValue& on_value,
+                   std::chrono::nanoseconds quiet = std::chrono::nanoseconds::max());
   std::uint8_t node() const { return node_; }
 
  private:
-  bool dispatch(const hal::CanFrame& f, const OnValue& on_value, std::optional<protocol::TelemetryResponse>* response, std::uint8_t seq);
+  bool dispatch(const hal::CanFrame& f, const OnValue& on_value, std::optional<protocol::TelemetryResponse>* response,
+                std::uint8_t seq);
   std::unique_ptr<hal::socketcan::CanSocket> can_;
   std::uint8_t node_;
   std::chrono::milliseconds timeout_;

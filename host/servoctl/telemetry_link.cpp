@@ -7,7 +7,8 @@
 
 namespace servoctl {
 
-TelemetryLink::TelemetryLink(const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout) : node_(node), timeout_(timeout) {
+TelemetryLink::TelemetryLink(const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout)
+    : node_(node), timeout_(timeout) {
   hal::socketcan::CanSocketOptions o;
   o.filters = {hal::CanFilter{protocol::frame_id(protocol::kParamResponseBase, node), 0x7FF, false},
                hal::CanFilter{protocol::frame_id(protocol::kTelemetryBase, node), 0x7FF, false},
@@ -19,10 +20,11 @@ TelemetryLink::TelemetryLink(const std::string& bus, std::uint8_t node, std::chr
   }
 }
 
-bool TelemetryLink::dispatch(const hal::CanFrame& f, const OnValue& on_value, std::optional<protocol::TelemetryResponse>* response,
-                             std::uint8_t seq) {
+bool TelemetryLink::dispatch(const hal::CanFrame& f, const OnValue& on_value,
+                             std::optional<protocol::TelemetryResponse>* response, std::uint8_t seq) {
   if (f.extended) return false;
-  if (f.id == protocol::frame_id(protocol::kTelemetryBase, node_) || f.id == protocol::frame_id(protocol::kCaptureDataBase, node_)) {
+  if (f.id == protocol::frame_id(protocol::kTelemetryBase, node_) ||
+      f.id == protocol::frame_id(protocol::kCaptureDataBase, node_)) {
     protocol::ValueFrame v;
     if (protocol::decode(f.data.data(), f.length, v) != protocol::DecodeError::none) return false;
     if (on_value) on_value(f.id - node_, v);
@@ -49,7 +51,8 @@ protocol::TelemetryResponse TelemetryLink::ask(protocol::TelemetryRequest q, con
   return *r;
 }
 
-void TelemetryLink::receive_for(std::chrono::nanoseconds wait, const OnValue& on_value, std::chrono::nanoseconds quiet) {
+void TelemetryLink::receive_for(std::chrono::nanoseconds wait, const OnValue& on_value,
+                                std::chrono::nanoseconds quiet) {
   const auto deadline = std::chrono::steady_clock::now() + wait;
   for (;;) {
     auto left = deadline - std::chrono::steady_clock::now();
@@ -67,16 +70,20 @@ void TelemetryLink::receive_for(std::chrono::nanoseconds wait, const OnValue& on
 void add_telemetry_commands(CLI::App& app, TelemetryCli& cli) {
   cli.stream = app.add_subcommand("stream", "cyclic telemetry of chosen signals into a CSV (user units)");
   cli.stream->add_option("--out", cli.out, "output CSV (docs/csv.md)")->required()->check(hostlib::output_file());
-  cli.stream->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,w_hat_max,faults,generation");
+  cli.stream->add_option("--signals", cli.signals,
+                         "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,w_hat_max,faults,generation");
   cli.stream->add_option("--decimation", cli.decimation, "every Nth sample (1..65535)");
   cli.stream->add_option("--duration-s", cli.duration_s, "time to stream")->check(hostlib::in_range(1e-3, 86400, "s"));
   cli.capture = app.add_subcommand("capture", "triggered capture at the full 10 kHz, uploaded into a CSV (user units)");
   cli.capture->add_option("--out", cli.out, "output CSV (docs/csv.md)")->required()->check(hostlib::output_file());
-  cli.capture->add_option("--signals", cli.signals, "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,faults,generation");
+  cli.capture->add_option("--signals", cli.signals,
+                          "comma-separated: e,x,x_d,u,sigma_hat,m_hat,phi_hat,faults,generation");
   cli.capture->add_option("--samples", cli.samples, "samples to record (the buffer holds 16384 / signals)");
   cli.capture->add_option("--trigger", cli.trigger,
-                          "now | step[:LEVEL_um] (reference edge, default 0.25 um) | rising:SIGNAL:LEVEL | falling:SIGNAL:LEVEL (user units)");
-  cli.capture->add_option("--wait-s", cli.wait_s, "give up when the trigger and the recording have not come after this long")
+                          "now | step[:LEVEL_um] (reference edge, default 0.25 um) | rising:SIGNAL:LEVEL | "
+                          "falling:SIGNAL:LEVEL (user units)");
+  cli.capture
+      ->add_option("--wait-s", cli.wait_s, "give up when the trigger and the recording have not come after this long")
       ->check(hostlib::in_range(1e-3, 86400, "s"));
 }
 

@@ -46,10 +46,12 @@ void run_loop(benchmark::State& state, const PlantParams& params) {
   state.counters["peak_um"] = peak_um;
   state.counters["dac_saturations"] = static_cast<double>(dac.saturation_count());
   state.counters["substeps"] = plant.substeps_per_sample();
-  state.counters["fine_fraction"] = static_cast<double>(plant.fine_sample_count()) / static_cast<double>(plant.sample_count());
-  state.counters["ns_per_sample"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(state.iterations()) * 1e-4, benchmark::Counter::kIsRate);
+  state.counters["fine_fraction"] =
+      static_cast<double>(plant.fine_sample_count()) / static_cast<double>(plant.sample_count());
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["x_realtime"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 1e-4, benchmark::Counter::kIsRate);
 }
 
 void BM_HddEverythingOn(benchmark::State& state) { run_loop(state, hddservo::sim::load_preset("hdd")); }
@@ -71,15 +73,16 @@ void BM_HddDisturbancesOff(benchmark::State& state) {
 void BM_PlantAdvanceOnly(benchmark::State& state) {
   Plant plant(hddservo::sim::load_preset("hdd"), 1e-4);
   std::vector<double> u(100);
-  for (std::size_t k = 0; k < u.size(); ++k) u[k] = 0.02 * std::sin(2.0 * 3.141592653589793 * static_cast<double>(k) / 100.0);
+  for (std::size_t k = 0; k < u.size(); ++k)
+    u[k] = 0.02 * std::sin(2.0 * 3.141592653589793 * static_cast<double>(k) / 100.0);
   std::size_t k = 0;
   for (auto _ : state) {
     plant.advance(u[k]);
     k = (k + 1) % u.size();
     benchmark::DoNotOptimize(plant.position_um());
   }
-  state.counters["ns_per_sample"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace

@@ -17,7 +17,8 @@ double db(double magnitude) { return 20.0 * std::log10(magnitude); }
 // Periodic steady state at t = 0 of ds/dt = A s + B A_V sin(w t): s(0) = Im[(jw - A)^-1 B] A_V.
 Eigen::VectorXd periodic_start(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, double w, double amplitude_V) {
   const Eigen::Index n = A.rows();
-  const Eigen::MatrixXcd M = std::complex<double>(0.0, w) * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>();
+  const Eigen::MatrixXcd M =
+      std::complex<double>(0.0, w) * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>();
   const Eigen::VectorXcd phasor = M.fullPivLu().solve(B.cast<std::complex<double>>()) * amplitude_V;
   return phasor.imag();
 }
@@ -55,7 +56,8 @@ Fit fit_window(const std::vector<double>& y, const std::vector<double>& sin_tabl
 }  // namespace
 
 std::vector<double> log_spaced(double first, double last, int count) {
-  if (!(first > 0.0) || !(last >= first) || count < 1) throw std::invalid_argument("log_spaced: need 0 < first <= last, count >= 1");
+  if (!(first > 0.0) || !(last >= first) || count < 1)
+    throw std::invalid_argument("log_spaced: need 0 < first <= last, count >= 1");
   std::vector<double> out;
   if (count == 1) return {first};
   for (int i = 0; i < count; ++i) out.push_back(first * std::pow(last / first, static_cast<double>(i) / (count - 1)));
@@ -64,7 +66,8 @@ std::vector<double> log_spaced(double first, double last, int count) {
 
 FrfPoint measure_frf_point(const PlantParams& params_in, double frequency_Hz, const FrfOptions& options) {
   if (!std::isfinite(frequency_Hz) || !(frequency_Hz > 0.0)) throw std::invalid_argument("FRF: frequency must be > 0");
-  if (!std::isfinite(options.amplitude_V) || !(options.amplitude_V > 0.0)) throw std::invalid_argument("FRF: amplitude must be > 0");
+  if (!std::isfinite(options.amplitude_V) || !(options.amplitude_V > 0.0))
+    throw std::invalid_argument("FRF: amplitude must be > 0");
   if (options.points_per_cycle < 8) throw std::invalid_argument("FRF: points_per_cycle must be >= 8");
 
   PlantParams params = params_in;
@@ -115,7 +118,8 @@ FrfPoint measure_frf_point(const PlantParams& params_in, double frequency_Hz, co
     plant.advance_ramp(u0, u1);
   };
 
-  const long settle_cycles = std::max<long>(options.settle_cycles, std::lround(std::ceil(options.settle_s * frequency_Hz)));
+  const long settle_cycles =
+      std::max<long>(options.settle_cycles, std::lround(std::ceil(options.settle_s * frequency_Hz)));
   for (long i = 0; i < settle_cycles * ppc; ++i) step();
 
   const long window_cycles =

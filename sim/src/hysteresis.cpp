@@ -49,8 +49,8 @@ HysteresisResult run_hysteresis(const PlantParams& params_in, const HysteresisOp
   const long record = static_cast<long>(options.record_cycles) * ppc;
   result.samples.reserve(static_cast<std::size_t>(record + 1));
   for (long i = 0; i <= record; ++i, ++k) {
-    result.samples.push_back({plant.time_s(), drive(k), plant.rigid_position_um(), plant.velocity_um_s(), plant.bristle_z(),
-                              plant.friction_V()});
+    result.samples.push_back({plant.time_s(), drive(k), plant.rigid_position_um(), plant.velocity_um_s(),
+                              plant.bristle_z(), plant.friction_V()});
     if (i < record) plant.advance_ramp(drive(k), drive(k + 1));
   }
 

@@ -107,14 +107,16 @@ std::complex<double> presliding_response(const PlantParams& params, double f_Hz)
   const std::complex<double> s(0.0, 2.0 * std::numbers::pi * f_Hz);
   const FrictionParams& f = params.friction;
   const double m = params.mass_V_s2_per_um();
-  const std::complex<double> rigid = 1.0 / (m * s * s + (f.sigma1_V_s_per_um + f.sigma2_V_s_per_um) * s + f.sigma0_V_per_um);
+  const std::complex<double> rigid =
+      1.0 / (m * s * s + (f.sigma1_V_s_per_um + f.sigma2_V_s_per_um) * s + f.sigma0_V_per_um);
   return rigid * mode_chain_response(params, f_Hz);
 }
 
 double identified_phase_deg(const PlantParams& params, double f_Hz) {
   double phase = -180.0;
   if (params.modes.enabled)
-    for (const ModeParams& mode : params.modes.modes) phase += std::arg(mode_response(mode, f_Hz)) * 180.0 / std::numbers::pi;
+    for (const ModeParams& mode : params.modes.modes)
+      phase += std::arg(mode_response(mode, f_Hz)) * 180.0 / std::numbers::pi;
   return phase;
 }
 

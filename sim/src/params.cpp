@@ -89,7 +89,8 @@ class TableReader {
       if (item.is_integer()) value = static_cast<double>(item.as_integer()->get());
       const std::string name = qualified(key) + "[" + std::to_string(i) + "]";
       if (!value) fail(file_, at(item) + "parameter '" + name + "' must be a number");
-      if (!std::isfinite(*value)) fail(file_, at(item) + "parameter '" + name + "' = " + describe(*value) + " is not finite");
+      if (!std::isfinite(*value))
+        fail(file_, at(item) + "parameter '" + name + "' = " + describe(*value) + " is not finite");
       values.push_back(*value);
     }
     return values;
@@ -103,8 +104,7 @@ class TableReader {
   void reject_unknown() const {
     for (const auto& [key, value] : *table_) {
       const std::string name(key.str());
-      if (!used_.contains(name))
-        fail(file_, at(value) + "unknown parameter '" + qualified(name) + "'");
+      if (!used_.contains(name)) fail(file_, at(value) + "unknown parameter '" + qualified(name) + "'");
     }
   }
 
@@ -162,22 +162,26 @@ void validate(const PlantParams& p, const std::string& where) {
   require_positive(f.change_factor, where, "friction.change_factor");
   // Lemma 1: |z| <= 1/alpha_min = fs/sigma0 is invariant; a start outside it is not physical.
   require(std::abs(f.initial_z_um) <= f.fs_V / f.sigma0_V_per_um, where,
-          "parameter 'friction.initial_z' = " + describe(f.initial_z_um) + " exceeds fs/sigma0 = " +
-              describe(f.fs_V / f.sigma0_V_per_um) + " (Lemma 1 bound)");
+          "parameter 'friction.initial_z' = " + describe(f.initial_z_um) +
+              " exceeds fs/sigma0 = " + describe(f.fs_V / f.sigma0_V_per_um) + " (Lemma 1 bound)");
 
   require(p.modes.modes.size() <= kMaxModes, where,
           "at most " + std::to_string(kMaxModes) + " modes are supported, got " + std::to_string(p.modes.modes.size()));
   for (std::size_t i = 0; i < p.modes.modes.size(); ++i) {
     const ModeParams& mode = p.modes.modes[i];
-    const std::string name = "modes.mode[" + std::to_string(i) + "]" + (mode.name.empty() ? "" : " (" + mode.name + ")");
+    const std::string name =
+        "modes.mode[" + std::to_string(i) + "]" + (mode.name.empty() ? "" : " (" + mode.name + ")");
     for (int k = 0; k < 3; ++k) {
-      require_finite(mode.numerator[static_cast<std::size_t>(k)], where, name + ".numerator[" + std::to_string(k) + "]");
-      require_finite(mode.denominator[static_cast<std::size_t>(k)], where, name + ".denominator[" + std::to_string(k) + "]");
+      require_finite(mode.numerator[static_cast<std::size_t>(k)], where,
+                     name + ".numerator[" + std::to_string(k) + "]");
+      require_finite(mode.denominator[static_cast<std::size_t>(k)], where,
+                     name + ".denominator[" + std::to_string(k) + "]");
     }
     const auto& den = mode.denominator;
     // A mode is a damped resonance: den = a0 s^2 + a1 s + a2 with all coefficients of one sign.
-    require(den[0] > 0.0 && den[1] > 0.0 && den[2] > 0.0, where,
-            "parameter '" + name + ".denominator' must have positive coefficients (a stable, damped second-order mode)");
+    require(
+        den[0] > 0.0 && den[1] > 0.0 && den[2] > 0.0, where,
+        "parameter '" + name + ".denominator' must have positive coefficients (a stable, damped second-order mode)");
   }
 
   const ForceDisturbanceParams& d = p.force_disturbance;
@@ -189,7 +193,8 @@ void validate(const PlantParams& p, const std::string& where) {
   require(r.harmonics.size() == r.amplitudes_um.size() && r.harmonics.size() == r.phases_deg.size(), where,
           "disturbance.runout: harmonics, amplitudes_um and phases_deg must have the same length");
   for (std::size_t i = 0; i < r.harmonics.size(); ++i) {
-    require(r.harmonics[i] >= 1, where, "parameter 'disturbance.runout.harmonics[" + std::to_string(i) + "]' must be >= 1");
+    require(r.harmonics[i] >= 1, where,
+            "parameter 'disturbance.runout.harmonics[" + std::to_string(i) + "]' must be >= 1");
     require_non_negative(r.amplitudes_um[i], where, "disturbance.runout.amplitudes_um[" + std::to_string(i) + "]");
     require_finite(r.phases_deg[i], where, "disturbance.runout.phases_deg[" + std::to_string(i) + "]");
   }
@@ -224,10 +229,12 @@ PlantParams parse_plant(std::string_view text, const std::string& source, const 
   PlantParams p;
   p.source = source;
   {
-    std::set<std::string> known = {"name", "rigid_body", "friction", "modes", "disturbance", "sensor", "dac", "numerics"};
+    std::set<std::string> known = {"name",        "rigid_body", "friction", "modes",
+                                   "disturbance", "sensor",     "dac",      "numerics"};
     for (const auto& [key, value] : root) {
       if (!known.contains(std::string(key.str())))
-        fail(where, "line " + std::to_string(value.source().begin.line) + ": unknown parameter '" + std::string(key.str()) + "'");
+        fail(where, "line " + std::to_string(value.source().begin.line) + ": unknown parameter '" +
+                        std::string(key.str()) + "'");
     }
     const toml::node* name = root.get("name");
     if (name == nullptr) fail(where, "missing parameter 'name'");
@@ -266,8 +273,9 @@ PlantParams parse_plant(std::string_view text, const std::string& source, const 
     if (t.has("change_factor")) p.friction.change_factor = t.number("change_factor");
     const std::string alpha = t.string("alpha");
     if (alpha != "eq4")
-      fail(where, "parameter 'friction.alpha' = \"" + alpha + "\": only \"eq4\" is available in a file "
-                  "(a general alpha(x, dx) is set in code through FrictionParams::alpha_override)");
+      fail(where, "parameter 'friction.alpha' = \"" + alpha +
+                      "\": only \"eq4\" is available in a file "
+                      "(a general alpha(x, dx) is set in code through FrictionParams::alpha_override)");
     t.reject_unknown();
   }
   {

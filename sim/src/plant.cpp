@@ -76,8 +76,8 @@ Plant::Plant(const PlantParams& params, double sample_period_s) : params_(params
   if (friction_on_) {
     const double ratio = sample_period_s_ / params_.numerics.max_substep_s;
     if (ratio > 1e6)
-      throw std::invalid_argument("Plant: sample period " + text(sample_period_s_) + " s needs more than 1e6 substeps of " +
-                                  text(params_.numerics.max_substep_s) + " s");
+      throw std::invalid_argument("Plant: sample period " + text(sample_period_s_) +
+                                  " s needs more than 1e6 substeps of " + text(params_.numerics.max_substep_s) + " s");
     fine = std::max(1, static_cast<int>(std::ceil(ratio * (1.0 - 1e-12))));
     coarse = std::max(1, static_cast<int>(std::ceil(fine / static_cast<double>(kCoarseRatio) - 1e-12)));
   }
@@ -87,13 +87,26 @@ Plant::Plant(const PlantParams& params, double sample_period_s) : params_(params
   net_force_change_V_.assign(static_cast<std::size_t>(fine), 0.0);
   if (modes_on_) {
     switch (mode_states_) {
-      case 2: update_modes_ = &Plant::update_modes<2>; break;
-      case 4: update_modes_ = &Plant::update_modes<4>; break;
-      case 6: update_modes_ = &Plant::update_modes<6>; break;
-      case 8: update_modes_ = &Plant::update_modes<8>; break;
-      case 10: update_modes_ = &Plant::update_modes<10>; break;
-      case 12: update_modes_ = &Plant::update_modes<12>; break;
-      default: throw std::logic_error("Plant: unsupported number of mode states");
+      case 2:
+        update_modes_ = &Plant::update_modes<2>;
+        break;
+      case 4:
+        update_modes_ = &Plant::update_modes<4>;
+        break;
+      case 6:
+        update_modes_ = &Plant::update_modes<6>;
+        break;
+      case 8:
+        update_modes_ = &Plant::update_modes<8>;
+        break;
+      case 10:
+        update_modes_ = &Plant::update_modes<10>;
+        break;
+      case 12:
+        update_modes_ = &Plant::update_modes<12>;
+        break;
+      default:
+        throw std::logic_error("Plant: unsupported number of mode states");
     }
   }
 
@@ -109,7 +122,8 @@ Plant::Plant(const PlantParams& params, double sample_period_s) : params_(params
     const int m = mode_states_;
     q0 = -A.block(2, 2, m, m).fullPivLu().solve(A.block(2, 0, m, 1)) * params_.rigid.initial_position_um;
   }
-  set_state(params_.rigid.initial_position_um, params_.rigid.initial_velocity_um_s, friction_on_ ? f.initial_z_um : 0.0, q0);
+  set_state(params_.rigid.initial_position_um, params_.rigid.initial_velocity_um_s, friction_on_ ? f.initial_z_um : 0.0,
+            q0);
 }
 
 void Plant::apply_friction_change() {
@@ -186,8 +200,8 @@ void Plant::build_stribeck_table() {
 [[gnu::noinline]] double Plant::alpha_from_override(double x_um, double v_um_s) const {
   const double alpha = params_.friction.alpha_override(x_um, v_um_s);
   if (!std::isfinite(alpha) || !(alpha > 0.0))
-    throw std::domain_error("Plant: alpha_override(x = " + text(x_um) + " um, dx = " + text(v_um_s) + " um/s) returned " +
-                            text(alpha) + "; alpha must be finite and > 0 (Assumption 3)");
+    throw std::domain_error("Plant: alpha_override(x = " + text(x_um) + " um, dx = " + text(v_um_s) +
+                            " um/s) returned " + text(alpha) + "; alpha must be finite and > 0 (Assumption 3)");
   return alpha;
 }
 
@@ -195,7 +209,8 @@ double Plant::bristle_alpha(double x_um, double v_um_s) const { return alpha_at(
 
 // The hot-path form (inlined into the substep): eq. (4) from the table, or the override.
 [[gnu::always_inline]] inline double Plant::alpha_at(double x_um, double v_um_s) const {
-  if (!alpha_is_eq4_) [[unlikely]] return alpha_from_override(x_um, v_um_s);
+  if (!alpha_is_eq4_) [[unlikely]]
+    return alpha_from_override(x_um, v_um_s);
   // Eq. (4): alpha = sigma0 / g(v), g = fc + (fs - fc) exp(-(v/dxs)^2), 1/g from the table.
   const double t = std::abs(v_um_s) * stribeck_scale_;
   if (!(t < kStribeckIntervals)) return sigma0_ / fc_;
@@ -209,21 +224,20 @@ double Plant::bristle_alpha(double x_um, double v_um_s) const { return alpha_at(
   return sigma0_ * inverse_g;
 }
 
-double Plant::bristle_rate_per_s(double x_um, double v_um_s) const {
-  return alpha_at(x_um, v_um_s) * std::abs(v_um_s);
-}
+double Plant::bristle_rate_per_s(double x_um, double v_um_s) const { return alpha_at(x_um, v_um_s) * std::abs(v_um_s); }
 
 // dz/dt = v - alpha |v| z is, in the travelled distance s (ds = |v| dt), dz/ds = sgn(v) - alpha z:
 //   z(S) = z + (sgn - alpha z) S phi1(alpha S),
 // exact for constant alpha and stable for any S. alpha is its mean over the distance by Simpson's
 // rule in s (ends and the point where half the distance is covered; for v linear in t the speed
 // there is the RMS of the end speeds).
-[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_along(double z, double sign, double distance_um, double alpha) {
+[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_along(double z, double sign, double distance_um,
+                                                                      double alpha) {
   const double b = alpha * distance_um;
   const double p1 = phi1(b);
   BristleHalf out;
   out.z = z + (sign - alpha * z) * distance_um * p1;
-  out.decay = 1.0 - b * p1;  // e^(-b)
+  out.decay = 1.0 - b * p1;                // e^(-b)
   out.dz_dD = 1.0 - sign * alpha * out.z;  // dz/dD at the end (D signed displacement)
   return out;
 }
@@ -232,8 +246,10 @@ double Plant::bristle_rate_per_s(double x_um, double v_um_s) const {
 // through the substep's three velocities). A sign change inside (located on the chord) splits it
 // at the reversal: no sgn(0) anywhere (s = 0 when v = 0) and no error from the kink of |v|.
 // Also returns dz/dD at the end and dz_end/dz_begin, which the corrector uses.
-[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_half(double z, double alpha_begin, double alpha_end, double v_begin, double v_end,
-                                       double displacement_um, double duration_s, double x_um) const {
+[[gnu::always_inline]] inline Plant::BristleHalf Plant::bristle_half(double z, double alpha_begin, double alpha_end,
+                                                                     double v_begin, double v_end,
+                                                                     double displacement_um, double duration_s,
+                                                                     double x_um) const {
   constexpr double kInvSqrt2 = 0.70710678118654752;
   if ((v_begin > 0.0 && v_end < 0.0) || (v_begin < 0.0 && v_end > 0.0)) {
     const double a = std::abs(v_begin), b = std::abs(v_end);
@@ -256,14 +272,16 @@ double Plant::bristle_rate_per_s(double x_um, double v_um_s) const {
 // non-viscous friction force sigma0 z + sigma1 dz, for the rigid body starting at (x, v) with the
 // known drive (u - d mean and change).
 inline Plant::FrictionStep Plant::friction_substep(const Level& level, double x, double v, double z, double drive,
-                                             double drive_change) {
+                                                   double drive_change) {
   const double dt = level.dt_s;
   const double h = 0.5 * dt;
   // Velocity at the middle and end of the substep for a net force with mean g and change dg.
   auto velocities = [&](double g, double dg, double* v_half, double* v_end, double* x_half) {
     const double g_first_half = g - 0.25 * dg;  // mean over [0, dt/2]
-    *x_half = level.phi_half[0][0] * x + level.phi_half[0][1] * v + level.gamma_half[0] * g_first_half + level.gamma_slope_half[0] * (0.5 * dg);
-    *v_half = level.phi_half[1][0] * x + level.phi_half[1][1] * v + level.gamma_half[1] * g_first_half + level.gamma_slope_half[1] * (0.5 * dg);
+    *x_half = level.phi_half[0][0] * x + level.phi_half[0][1] * v + level.gamma_half[0] * g_first_half +
+              level.gamma_slope_half[0] * (0.5 * dg);
+    *v_half = level.phi_half[1][0] * x + level.phi_half[1][1] * v + level.gamma_half[1] * g_first_half +
+              level.gamma_slope_half[1] * (0.5 * dg);
     *v_end = level.phi[1][0] * x + level.phi[1][1] * v + level.gamma[1] * g + level.gamma_slope[1] * dg;
   };
   // Displacements over the two halves for the parabola through v, v_half, v_end.
@@ -272,8 +290,8 @@ inline Plant::FrictionStep Plant::friction_substep(const Level& level, double x,
 
   // 1. Predictor: the friction force (mean and change) extrapolated from the last two substeps.
   double v_half = 0, v_end = 0, x_half = 0;
-  velocities(drive - (2.0 * friction_rest_V_ - friction_rest_prev_V_), drive_change - (friction_rest_V_ - friction_rest_prev_V_),
-             &v_half, &v_end, &x_half);
+  velocities(drive - (2.0 * friction_rest_V_ - friction_rest_prev_V_),
+             drive_change - (friction_rest_V_ - friction_rest_prev_V_), &v_half, &v_end, &x_half);
   // 2. Bristles over the two halves, alpha linear in s between its values at the three points.
   const double x_end = x + (v + 4.0 * v_half + v_end) * (dt / 6.0);
   const double alpha_begin = alpha_begin_valid_ ? alpha_begin_ : alpha_at(x, v);
@@ -300,7 +318,8 @@ inline Plant::FrictionStep Plant::friction_substep(const Level& level, double x,
   double v_half_c = 0, v_end_c = 0, x_half_c = 0;
   velocities(drive - step.rest_mean_V, drive_change - step.rest_change_V, &v_half_c, &v_end_c, &x_half_c);
   const double z_half_c = first.z + first.dz_dD * (first_displacement(v_half_c, v_end_c) - d1);
-  double z_end_c = second.z + second.decay * (z_half_c - first.z) + second.dz_dD * (second_displacement(v_half_c, v_end_c) - d2);
+  double z_end_c =
+      second.z + second.decay * (z_half_c - first.z) + second.dz_dD * (second_displacement(v_half_c, v_end_c) - d2);
   // Lemma 1: |z| <= 1/alpha_min = fs/sigma0 is invariant; the linear shift must not step out.
   if (alpha_is_eq4_) z_end_c = std::clamp(z_end_c, -z_bound_um_, z_bound_um_);
   rest_force(z_half_c, z_end_c, v_end_c, &step);
@@ -341,7 +360,8 @@ bool Plant::needs_fine_level(double drive_V) const {
 }
 
 void Plant::advance_impl(double u_begin_V, double u_end_V) {
-  if (change_pending_ && sample_count_ >= change_sample_) [[unlikely]] apply_friction_change();
+  if (change_pending_ && sample_count_ >= change_sample_) [[unlikely]]
+    apply_friction_change();
   const double d_begin = d_now_V_;
   const double d_end = external_d_V_ + (force_noise_ ? force_noise_->next() : 0.0);
   d_now_V_ = d_end;
@@ -372,8 +392,10 @@ void Plant::advance_impl(double u_begin_V, double u_end_V) {
       z = step.z_end_um;
     }
     // Linear parts, exact for a net force linear over the substep.
-    const double x_new = level.phi[0][0] * x + level.phi[0][1] * v + level.gamma[0] * g + level.gamma_slope[0] * g_change;
-    const double v_new = level.phi[1][0] * x + level.phi[1][1] * v + level.gamma[1] * g + level.gamma_slope[1] * g_change;
+    const double x_new =
+        level.phi[0][0] * x + level.phi[0][1] * v + level.gamma[0] * g + level.gamma_slope[0] * g_change;
+    const double v_new =
+        level.phi[1][0] * x + level.phi[1][1] * v + level.gamma[1] * g + level.gamma_slope[1] * g_change;
     x = x_new;
     v = v_new;
     net_force_V_[static_cast<std::size_t>(j)] = g;
@@ -392,11 +414,13 @@ void Plant::update_modes(const Level& level, double x0_um, double v0_um_s) {
   using Vector = Eigen::Matrix<double, N, 1>;
   Eigen::Map<Vector> q(q_.data());
   Vector next = Eigen::Map<const Eigen::Matrix<double, N, N>>(level.phi_qq.data()).lazyProduct(q);
-  next += Eigen::Map<const Vector>(level.phi_qx.data()) * x0_um + Eigen::Map<const Vector>(level.phi_qv.data()) * v0_um_s;
+  next +=
+      Eigen::Map<const Vector>(level.phi_qx.data()) * x0_um + Eigen::Map<const Vector>(level.phi_qv.data()) * v0_um_s;
   for (int j = 0; j < level.substeps; ++j) {
     const auto offset = static_cast<std::ptrdiff_t>(j) * N;
     next += Eigen::Map<const Vector>(level.gamma_q.data() + offset) * net_force_V_[static_cast<std::size_t>(j)] +
-            Eigen::Map<const Vector>(level.gamma_slope_q.data() + offset) * net_force_change_V_[static_cast<std::size_t>(j)];
+            Eigen::Map<const Vector>(level.gamma_slope_q.data() + offset) *
+                net_force_change_V_[static_cast<std::size_t>(j)];
   }
   q = next;
 }
@@ -445,7 +469,8 @@ void Plant::set_state(double x_um, double v_um_s, double z_um, const Eigen::Ref<
   q_.fill(0.0);
   for (int i = 0; i < mode_states_; ++i) q_[static_cast<std::size_t>(i)] = mode_state(i);
   // The predictor's history: the friction force (without sigma2 dx) of this state, held.
-  friction_rest_V_ = friction_on_ ? sigma0_ * z_um_ + sigma1_ * (v_um_s_ - bristle_rate_per_s(x_um_, v_um_s_) * z_um_) : 0.0;
+  friction_rest_V_ =
+      friction_on_ ? sigma0_ * z_um_ + sigma1_ * (v_um_s_ - bristle_rate_per_s(x_um_, v_um_s_) * z_um_) : 0.0;
   friction_rest_prev_V_ = friction_rest_V_;
   alpha_begin_valid_ = false;
 }

@@ -49,7 +49,8 @@ std::vector<DriveVariant> drive_population(std::uint64_t seed, int count, const 
     std::iota(stratum.begin(), stratum.end(), std::size_t{0});
     for (std::size_t i = n; i > 1; --i) std::swap(stratum[i - 1], stratum[below(random, i)]);
     for (std::size_t i = 0; i < n; ++i)
-      u[static_cast<std::size_t>(f)][i] = (static_cast<double>(stratum[i]) + (random.uniform_open0() - 0x1.0p-53)) / static_cast<double>(n);
+      u[static_cast<std::size_t>(f)][i] =
+          (static_cast<double>(stratum[i]) + (random.uniform_open0() - 0x1.0p-53)) / static_cast<double>(n);
   }
   std::vector<DriveVariant> drives(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -79,7 +80,8 @@ PlantParams make_drive(const PlantParams& nominal, const DriveVariant& v) {
   f.sigma1_V_s_per_um *= std::sqrt(v.sigma0 * v.mass);
   f.dxs_um_s *= v.stribeck;
   f.initial_z_um = 0.0;
-  for (std::size_t m = 0; m < p.modes.modes.size(); ++m) p.modes.modes[m] = scale_mode(p.modes.modes[m], v.mode_frequency[m]);
+  for (std::size_t m = 0; m < p.modes.modes.size(); ++m)
+    p.modes.modes[m] = scale_mode(p.modes.modes[m], v.mode_frequency[m]);
   validate(p, "drive " + std::to_string(v.index) + " of the population");
   return p;
 }

@@ -51,7 +51,8 @@ std::int16_t Sensor::counts_from_um(double y_um, bool* saturated) const {
 std::int16_t Sensor::sample_counts(const Plant& plant) {
   const double y_um = plant.position_um();
   if (!std::isfinite(y_um))
-    throw std::domain_error("Sensor: non-finite head position " + text(y_um) + " um at t = " + text(plant.time_s()) + " s");
+    throw std::domain_error("Sensor: non-finite head position " + text(y_um) + " um at t = " + text(plant.time_s()) +
+                            " s");
   runout_um_ = runout_.position_at_sample_um(plant.sample_count(), plant.sample_period_s());
   noise_um_ = noise_ ? params_.noise_rms_um * noise_->gaussian() : 0.0;
   const double analog_um = y_um + runout_um_ + noise_um_;

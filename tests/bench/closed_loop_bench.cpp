@@ -30,9 +30,11 @@ void BM_ClosedLoop(benchmark::State& state) {
     benchmark::DoNotOptimize(run.firmware.size());
   }
   const double samples = static_cast<double>(state.iterations()) * kSamples;
-  state.counters["ns_per_sample"] = benchmark::Counter(samples, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(samples, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["x_realtime"] = benchmark::Counter(samples * 1e-4, benchmark::Counter::kIsRate);
-  state.SetLabel(std::string(state.range(0) == 1 ? "PID " : "adaptive NN ") + std::string(params::scenario_info(scenario).name) +
+  state.SetLabel(std::string(state.range(0) == 1 ? "PID " : "adaptive NN ") +
+                 std::string(params::scenario_info(scenario).name) +
                  (record ? ", recording every sample" : ", no recording"));
 }
 // Args: controller (1 PID, 2 NN), scenario (0 sine100, 1 sine200, 2 step0.5, 3 step5), record.

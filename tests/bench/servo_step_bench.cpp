@@ -16,7 +16,8 @@ using namespace hddservo;
 // A 1 kHz-ish wobble of a few hundred counts: every branch of the law stays exercised.
 std::array<std::int32_t, 4096> make_counts() {
   std::array<std::int32_t, 4096> c{};
-  for (std::size_t i = 0; i < c.size(); ++i) c[i] = static_cast<std::int32_t>(std::lround(600 * std::sin(0.05 * static_cast<double>(i))));
+  for (std::size_t i = 0; i < c.size(); ++i)
+    c[i] = static_cast<std::int32_t>(std::lround(600 * std::sin(0.05 * static_cast<double>(i))));
   return c;
 }
 
@@ -33,7 +34,8 @@ void BM_ServoLoopStep(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(loop->step(counts[i++ & 4095]));
   }
-  state.SetLabel(state.range(0) == 1 ? "PID" : "adaptive NN " + std::to_string(state.range(1) * state.range(1)) + " nodes");
+  state.SetLabel(state.range(0) == 1 ? "PID"
+                                     : "adaptive NN " + std::to_string(state.range(1) * state.range(1)) + " nodes");
 }
 BENCHMARK(BM_ServoLoopStep)->Args({1, 5})->Args({2, 3})->Args({2, 5})->Args({2, 7});
 

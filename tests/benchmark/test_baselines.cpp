@@ -54,7 +54,8 @@ struct Drive {
 
 TEST(Baselines, PidFfWithoutItsTermsIsThePidBitForBit) {
   auto pid = staged(set_from("controller = \"pid\"\nref_type = 1\nref_freq = 200\n"));
-  auto ff = staged(set_from("controller = \"pid_ff\"\nref_type = 1\nref_freq = 200\nnominal_mass = 0\nff_coulomb = 0\n"));
+  auto ff =
+      staged(set_from("controller = \"pid_ff\"\nref_type = 1\nref_freq = 200\nnominal_mass = 0\nff_coulomb = 0\n"));
   Drive a, b;
   int moved = 0;
   for (int k = 0; k < 3000; ++k) {
@@ -69,7 +70,8 @@ TEST(Baselines, PidFfWithoutItsTermsIsThePidBitForBit) {
 
 TEST(Baselines, PidFfFeedforwardIsMassTimesAccelerationPlusCoulomb) {
   for (const char* signal : {"r", "reference"}) {
-    auto loop = staged(set_from(std::string("controller = \"pid_ff\"\nref_type = 1\nref_freq = 200\nff_signal = \"") + signal + "\"\n"));
+    auto loop = staged(set_from(std::string("controller = \"pid_ff\"\nref_type = 1\nref_freq = 200\nff_signal = \"") +
+                                signal + "\"\n"));
     Drive d;
     double worst = 0;
     int in_layer = 0;
@@ -110,8 +112,8 @@ TEST(Baselines, PidDobEstimatesAConstantBias) {
 TEST(Ablations, FrozenEstimatesStayZeroAndTheOthersAdapt) {
   for (int mask : {1, 2, 4, 8, 16, 32, 63}) {
     // phi^ adapts only with k_phi > 0 (0 by default: c^ learns the Coulomb level instead).
-    auto loop = staged(
-        set_from("controller = \"nn\"\nref_type = 1\nref_freq = 200\nnn_k_phi = 3e-4\nnn_freeze = " + std::to_string(mask) + "\n"));
+    auto loop = staged(set_from("controller = \"nn\"\nref_type = 1\nref_freq = 200\nnn_k_phi = 3e-4\nnn_freeze = " +
+                                std::to_string(mask) + "\n"));
     Drive d;
     for (int k = 0; k < 3000; ++k) d.apply(loop->step(d.counts()));
     const auto& est = loop->nn().estimates();

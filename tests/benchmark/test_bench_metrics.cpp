@@ -27,7 +27,8 @@ TEST(BenchMetrics, WindowStatisticsOfAKnownSignal) {
   for (int k = 0; k < 20000; ++k) {
     const double t = k * 1e-4;
     const double e = k < 10000 ? 1.0 : 0.030 + 0.040 * std::sin(2 * std::numbers::pi * 120 * t);
-    const double u = 0.001 * std::sin(2 * std::numbers::pi * 4000 * t + 0.3) + 0.010 * std::sin(2 * std::numbers::pi * 100 * t);
+    const double u =
+        0.001 * std::sin(2 * std::numbers::pi * 4000 * t + 0.3) + 0.010 * std::sin(2 * std::numbers::pi * 100 * t);
     run.push_back(sample(0, e, u));
   }
   WindowOptions o;
@@ -54,9 +55,12 @@ TEST(BenchMetrics, StepsSettlingOvershootAndStaticOffset) {
     const int level = k / 100, j = k % 100;
     const double target = level % 2 ? 1.0 : 0.0;
     double e = 0;
-    if (level == 0) e = 0.0;
-    else if (level == 2) e = 0.5;
-    else e = j < 10 ? (level % 2 ? -1.0 : 1.0) : (j < 20 ? 0.050 * (level % 2 ? 1 : -1) : 0.020);
+    if (level == 0)
+      e = 0.0;
+    else if (level == 2)
+      e = 0.5;
+    else
+      e = j < 10 ? (level % 2 ? -1.0 : 1.0) : (j < 20 ? 0.050 * (level % 2 ? 1 : -1) : 0.020);
     run.push_back(sample(target, e, 0));
   }
   WindowOptions o;
@@ -66,7 +70,7 @@ TEST(BenchMetrics, StepsSettlingOvershootAndStaticOffset) {
   const WindowMetrics m = compute_window_metrics(run, o);
   ASSERT_EQ(m.steps, 3);  // edges at 100, 200, 300
   EXPECT_EQ(m.steps_not_settled, 1);
-  EXPECT_NEAR(m.settling_ms_worst, 10.0, 1e-9);              // the unsettled level counts as its length
+  EXPECT_NEAR(m.settling_ms_worst, 10.0, 1e-9);  // the unsettled level counts as its length
   EXPECT_NEAR(m.settling_ms_mean, (2.0 + 10.0 + 2.0) / 3, 1e-9);
   EXPECT_NEAR(m.overshoot_nm_worst, 50.0, 1e-3);
   EXPECT_NEAR(m.overshoot_pct_worst, 5.0, 1e-4);

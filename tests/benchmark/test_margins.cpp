@@ -22,8 +22,8 @@ params::ParamSet defaults_for(int controller) {
 }
 
 void print(const char* name, const Margins& m) {
-  std::printf("%-8s stable %d (rho %.6f)  crossover %.1f Hz  PM %.1f deg  GM %.2f dB at %.0f Hz  Ms %.3f at %.0f Hz\n", name,
-              m.stable, m.spectral_radius, m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB, m.gain_margin_Hz,
+  std::printf("%-8s stable %d (rho %.6f)  crossover %.1f Hz  PM %.1f deg  GM %.2f dB at %.0f Hz  Ms %.3f at %.0f Hz\n",
+              name, m.stable, m.spectral_radius, m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB, m.gain_margin_Hz,
               m.peak_sensitivity, m.peak_sensitivity_Hz);
 }
 

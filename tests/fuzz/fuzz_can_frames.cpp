@@ -59,14 +59,14 @@ namespace sec = security;
 constexpr std::uint8_t kNode = 1;
 constexpr std::uint32_t kDeviceId = kNode;
 
-#define FUZZ_CHECK(cond, ...)                                      \
-  do {                                                             \
-    if (!(cond)) {                                                 \
+#define FUZZ_CHECK(cond, ...)                                       \
+  do {                                                              \
+    if (!(cond)) {                                                  \
       std::fprintf(stderr, "fuzz invariant failed: %s\n  ", #cond); \
-      std::fprintf(stderr, __VA_ARGS__);                           \
-      std::fprintf(stderr, "\n");                                  \
-      std::abort();                                                \
-    }                                                              \
+      std::fprintf(stderr, __VA_ARGS__);                            \
+      std::fprintf(stderr, "\n");                                   \
+      std::abort();                                                 \
+    }                                                               \
   } while (0)
 
 // The firmware's CAN controller: everything sent is captured for the checks.
@@ -111,17 +111,26 @@ class Harness {
     std::uint8_t payload[64] = {};
     if (n > 3) std::memcpy(payload, in + 3, n - 3 < 64 ? n - 3 : 64);
 
-    const std::uint8_t node = (kind & 0x20) ? static_cast<std::uint8_t>(kNode + 1 + (payload[7] % protocol::kMaxNodeId)) : kNode;
+    const std::uint8_t node =
+        (kind & 0x20) ? static_cast<std::uint8_t>(kNode + 1 + (payload[7] % protocol::kMaxNodeId)) : kNode;
     CanFrame f{};
     f.fd = (kind & 0x08) != 0;
     f.extended = (kind & 0x10) != 0;
     f.length = length;
     std::memcpy(f.data.data(), payload, sizeof payload);
     switch (kind & 7) {
-      case 0: f.id = protocol::frame_id(protocol::kParamRequestBase, node); break;
-      case 1: f.id = protocol::frame_id(protocol::kSampleBase, node); break;
-      case 2: f.id = protocol::frame_id(sec::kUnlockResponseBase, node); break;
-      case 3: legitimate_unlock(); return;
+      case 0:
+        f.id = protocol::frame_id(protocol::kParamRequestBase, node);
+        break;
+      case 1:
+        f.id = protocol::frame_id(protocol::kSampleBase, node);
+        break;
+      case 2:
+        f.id = protocol::frame_id(sec::kUnlockResponseBase, node);
+        break;
+      case 3:
+        legitimate_unlock();
+        return;
       case 4:
         f.id = static_cast<std::uint32_t>(payload[0] | (payload[1] << 8)) & (f.extended ? 0x1FFFFFFFu : 0x7FFu);
         break;
@@ -131,8 +140,12 @@ class Harness {
         f.id = protocol::frame_id(kOwn[payload[6] % 5], node);
         break;
       }
-      case 6: idle(); return;
-      case 7: next_sample(static_cast<std::int16_t>(payload[0] | (payload[1] << 8))); return;
+      case 6:
+        idle();
+        return;
+      case 7:
+        next_sample(static_cast<std::int16_t>(payload[0] | (payload[1] << 8)));
+        return;
     }
     deliver(f);
   }
@@ -183,12 +196,13 @@ class Harness {
       }
     }
     const bool served = node_->counters().samples != served_before;
-    FUZZ_CHECK(commands == (served ? 1u : 0u), "%zu COMMAND frames for %s SAMPLE", commands, served ? "a served" : "no");
+    FUZZ_CHECK(commands == (served ? 1u : 0u), "%zu COMMAND frames for %s SAMPLE", commands,
+               served ? "a served" : "no");
     if (served) after_sample();
 
     if (request) {
-      FUZZ_CHECK(answers.size() == 1, "request [%02x %02x] len %u fd %d: %zu answers", f.data[0], f.data[1], f.length, f.fd,
-                 answers.size());
+      FUZZ_CHECK(answers.size() == 1, "request [%02x %02x] len %u fd %d: %zu answers", f.data[0], f.data[1], f.length,
+                 f.fd, answers.size());
       check_request_answer(f, answers[0], before, unlocked_before);
     } else if (unlock_response) {
       FUZZ_CHECK(answers.size() == 1, "UNLOCK_RESPONSE: %zu answers", answers.size());
@@ -202,7 +216,8 @@ class Harness {
       FUZZ_CHECK(snapshot() == before, "an UNLOCK_RESPONSE changed the parameter sets");
     } else {
       FUZZ_CHECK(answers.empty(), "id 0x%03x ext %d: answered on the request/response ids", f.id, f.extended);
-      if (!served) FUZZ_CHECK(snapshot() == before, "id 0x%03x: a frame that is no request changed the parameter sets", f.id);
+      if (!served)
+        FUZZ_CHECK(snapshot() == before, "id 0x%03x: a frame that is no request changed the parameter sets", f.id);
     }
     if (snapshot().active != before.active) check_active_set_valid();  // derive is the costly part: only on a change
   }
@@ -211,13 +226,15 @@ class Harness {
     const std::uint8_t cmd = f.length > 0 ? f.data[0] : 0;
     const Snapshot after = snapshot();
     if (a.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
-      FUZZ_CHECK(cmd == static_cast<std::uint8_t>(sec::SecurityCommand::challenge_request), "a CHALLENGE for command %02x", cmd);
+      FUZZ_CHECK(cmd == static_cast<std::uint8_t>(sec::SecurityCommand::challenge_request),
+                 "a CHALLENGE for command %02x", cmd);
       FUZZ_CHECK(after == before, "a challenge request changed the parameter sets");
       return;
     }
     if ((a.data[0] & protocol::kResponseFlag) == 0) {  // a SECURITY_ACK
       sec::SecurityAck ack;
-      FUZZ_CHECK(sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none, "an ACK that does not decode");
+      FUZZ_CHECK(sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none,
+                 "an ACK that does not decode");
       FUZZ_CHECK(a.data[0] == cmd, "ACK echoes %02x for command %02x", a.data[0], cmd);
       if (ack.command == sec::SecurityCommand::status && ack.status == params::ParamStatus::ok)
         FUZZ_CHECK((ack.unlock_left_100ms > 0) == lock_.unlocked(now_ms_), "STATUS says %u x 100 ms left, session %s",
@@ -227,60 +244,72 @@ class Harness {
     }
     if (!f.fd && protocol::is_telemetry_command(cmd)) {  // telemetry / capture (0x30-0x3F): only reads
       protocol::TelemetryResponse t;
-      FUZZ_CHECK(protocol::decode(a.data.data(), a.length, t) == protocol::DecodeError::none, "telemetry answer to [%02x] does not decode", cmd);
-      FUZZ_CHECK(t.command == (cmd | protocol::kTelemetryResponseFlag), "telemetry answer %02x to command %02x", t.command, cmd);
+      FUZZ_CHECK(protocol::decode(a.data.data(), a.length, t) == protocol::DecodeError::none,
+                 "telemetry answer to [%02x] does not decode", cmd);
+      FUZZ_CHECK(t.command == (cmd | protocol::kTelemetryResponseFlag), "telemetry answer %02x to command %02x",
+                 t.command, cmd);
       if (f.length >= 2) FUZZ_CHECK(t.seq == f.data[1], "seq %02x echoed as %02x", f.data[1], t.seq);
       protocol::TelemetryRequest tq;
       if (protocol::decode(f.data.data(), f.length, tq) != protocol::DecodeError::none)
-        FUZZ_CHECK(t.status == params::ParamStatus::malformed, "an undecodable telemetry request answered %u", unsigned(t.status));
+        FUZZ_CHECK(t.status == params::ParamStatus::malformed, "an undecodable telemetry request answered %u",
+                   unsigned(t.status));
       FUZZ_CHECK(after == before, "telemetry command %02x changed the parameter sets", cmd);
       return;
     }
     protocol::ParamResponse r;
     FUZZ_CHECK(protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none,
                "answer %02x %02x %02x .. to [%02x] does not decode", a.data[0], a.data[1], a.data[2], cmd);
-    const std::uint8_t echo = protocol::known_command(cmd) ? static_cast<std::uint8_t>(cmd | protocol::kResponseFlag) : protocol::kResponseFlag;
+    const std::uint8_t echo = protocol::known_command(cmd) ? static_cast<std::uint8_t>(cmd | protocol::kResponseFlag)
+                                                           : protocol::kResponseFlag;
     FUZZ_CHECK(r.command == echo, "answer command %02x to command %02x", r.command, cmd);
     if (f.length >= 2) FUZZ_CHECK(r.seq == f.data[1], "seq %02x echoed as %02x", f.data[1], r.seq);
 
     protocol::ParamRequest q;
     const bool decoded = !f.fd && protocol::decode(f.data.data(), f.length, q) == protocol::DecodeError::none;
-    if (!decoded) FUZZ_CHECK(r.status == params::ParamStatus::malformed, "an undecodable request answered %u", unsigned(r.status));
+    if (!decoded)
+      FUZZ_CHECK(r.status == params::ParamStatus::malformed, "an undecodable request answered %u", unsigned(r.status));
     if (r.status != params::ParamStatus::ok)
-      FUZZ_CHECK(after == before, "refused request [%02x] (status %u) changed the parameter sets", cmd, unsigned(r.status));
+      FUZZ_CHECK(after == before, "refused request [%02x] (status %u) changed the parameter sets", cmd,
+                 unsigned(r.status));
     if (decoded && !unlocked_before) {
       const bool gated = q.command == protocol::ParamCommand::write || q.command == protocol::ParamCommand::commit ||
-                         q.command == protocol::ParamCommand::rollback || q.command == protocol::ParamCommand::discard ||
-                         q.command == protocol::ParamCommand::mode;
-      if (gated) FUZZ_CHECK(r.status == params::ParamStatus::locked, "locked drive answered %u to command %02x", unsigned(r.status), cmd);
+                         q.command == protocol::ParamCommand::rollback ||
+                         q.command == protocol::ParamCommand::discard || q.command == protocol::ParamCommand::mode;
+      if (gated)
+        FUZZ_CHECK(r.status == params::ParamStatus::locked, "locked drive answered %u to command %02x",
+                   unsigned(r.status), cmd);
       FUZZ_CHECK(after == before, "command %02x changed the parameter sets while locked", cmd);
     }
   }
 
   void check_command(const CanFrame& out) {
     protocol::CommandFrame c;
-    FUZZ_CHECK(protocol::decode(out.data.data(), out.length, c) == protocol::DecodeError::none, "a COMMAND that does not decode");
+    FUZZ_CHECK(protocol::decode(out.data.data(), out.length, c) == protocol::DecodeError::none,
+               "a COMMAND that does not decode");
     FUZZ_CHECK(c.generation == static_cast<std::uint8_t>(node_->loop().generation()), "COMMAND generation %u, loop %u",
                c.generation, node_->loop().generation());
-    FUZZ_CHECK(c.index == node_->last_index() || (c.status & protocol::kStatusSafeZero), "COMMAND index %u, sample %u", c.index,
-               node_->last_index());
+    FUZZ_CHECK(c.index == node_->last_index() || (c.status & protocol::kStatusSafeZero), "COMMAND index %u, sample %u",
+               c.index, node_->last_index());
   }
 
   void check_other_output(const CanFrame& out) {
     if (out.id == protocol::frame_id(protocol::kHeartbeatBase, kNode)) {
       protocol::HeartbeatFrame h;
-      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, h) == protocol::DecodeError::none, "a HEARTBEAT that does not decode");
+      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, h) == protocol::DecodeError::none,
+                 "a HEARTBEAT that does not decode");
     } else if (out.id == protocol::frame_id(protocol::kFaultBase, kNode)) {
       protocol::FaultFrame fault;
-      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, fault) == protocol::DecodeError::none, "a FAULT that does not decode");
+      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, fault) == protocol::DecodeError::none,
+                 "a FAULT that does not decode");
     }
     // Other outputs (telemetry, ...) are checked by their own tests; they must only be classic.
   }
 
   void after_sample() {
     const params::ParamSet& now = node_->loop().params();
-    FUZZ_CHECK(node_->loop().last().generation == node_->loop().generation(), "the sample ran with generation %u, loop is at %u",
-               node_->loop().last().generation, node_->loop().generation());
+    FUZZ_CHECK(node_->loop().last().generation == node_->loop().generation(),
+               "the sample ran with generation %u, loop is at %u", node_->loop().last().generation,
+               node_->loop().generation());
     const bool ran_before = prev_params_.get<params::ParamId::controller>() != 0;
     const bool runs_now = now.get<params::ParamId::controller>() != 0;
     if (ran_before && runs_now) {
@@ -326,7 +355,7 @@ class Harness {
     FUZZ_CHECK(snapshot() == before, "idle changed the parameter sets");
   }
 
-    // The tuning host, which has the key: over CAN when the node answers the security frames
+  // The tuning host, which has the key: over CAN when the node answers the security frames
   // (FirmwareNode does), else straight on the session the node gates with.
   void legitimate_unlock() {
     CanFrame q{};
@@ -352,7 +381,8 @@ class Harness {
       sec::encode_response(tag, r.data.data());
       deliver(r);
     } else {
-      FUZZ_CHECK(lock_.submit_response(now_ms_, tag) == sec::UnlockResult::ok, "the right response to a fresh challenge failed");
+      FUZZ_CHECK(lock_.submit_response(now_ms_, tag) == sec::UnlockResult::ok,
+                 "the right response to a fresh challenge failed");
     }
     FUZZ_CHECK(lock_.unlocked(now_ms_), "not unlocked after the right response");
   }

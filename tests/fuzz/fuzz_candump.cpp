@@ -24,8 +24,8 @@ namespace {
 namespace sc = hddservo::hal::socketcan;
 
 [[noreturn]] void broken(const char* what, std::string_view line) {
-  std::fprintf(stderr, "fuzz_candump: invariant broken: %s on line '%.*s'\n", what, static_cast<int>(line.size() > 200 ? 200 : line.size()),
-               line.data());
+  std::fprintf(stderr, "fuzz_candump: invariant broken: %s on line '%.*s'\n", what,
+               static_cast<int>(line.size() > 200 ? 200 : line.size()), line.data());
   std::abort();
 }
 }  // namespace
@@ -45,7 +45,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // The reader's rules (CandumpLogReader::next): trailing CR / blanks off; blank, '#' and
     // DROPCOUNT lines skipped.
     std::string_view trimmed = line;
-    while (!trimmed.empty() && (trimmed.back() == '\r' || trimmed.back() == ' ' || trimmed.back() == '\t')) trimmed.remove_suffix(1);
+    while (!trimmed.empty() && (trimmed.back() == '\r' || trimmed.back() == ' ' || trimmed.back() == '\t'))
+      trimmed.remove_suffix(1);
     if (trimmed.empty() || trimmed.front() == '#' || trimmed.starts_with("DROPCOUNT:")) continue;
     sc::LogRecord r;
     std::string error;

@@ -37,8 +37,10 @@ using namespace hddservo;
 }
 
 std::uint16_t u16(const std::uint8_t* p) { return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); }
-std::uint32_t u32(const std::uint8_t* p) { return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-                                                  (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24); }
+std::uint32_t u32(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -103,7 +105,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           stream.add(v);
           ++stream_frames;
         } else {
-          const bool inside = v.seq < samples && v.tag == 0 && (capture_mask & (1u << static_cast<std::uint8_t>(v.signal))) != 0;
+          const bool inside =
+              v.seq < samples && v.tag == 0 && (capture_mask & (1u << static_cast<std::uint8_t>(v.signal))) != 0;
           if (capture.add(v) != inside) broken("capture accepts a frame outside it, or refuses one inside");
         }
         break;
@@ -122,7 +125,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (stream.received() > stream_frames) broken("more frames received than given");
   stream.finish(produced);
   const std::uint64_t groups_seen = stream_frames * 0x8000ull + 1;  // each frame moves the sequence by < 2^15
-  if (stream.rows().size() > groups_seen + hil::StreamAssembler::kMaxRowsBeyondReceived) broken("rows beyond what the frames describe");
+  if (stream.rows().size() > groups_seen + hil::StreamAssembler::kMaxRowsBeyondReceived)
+    broken("rows beyond what the frames describe");
   if (stream.rows().size() <= 20000) (void)hil::telemetry_csv(stream.rows(), mask);  // formatting cost only beyond
   (void)capture.csv(static_cast<std::uint32_t>(produced));
   (void)capture.missing_in(0, samples);

@@ -31,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     set = hostlib::parse_param_text(text, "fuzz.toml", base);
   } catch (const hostlib::ParamFileError& e) {
-    if (std::string_view(e.what()).find("fuzz.toml") == std::string_view::npos) broken("an error that does not name the file");
+    if (std::string_view(e.what()).find("fuzz.toml") == std::string_view::npos)
+      broken("an error that does not name the file");
     return 0;
   }
   if (!params::check_ranges(set).ok()) broken("a set out of the table's ranges");

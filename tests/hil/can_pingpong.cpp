@@ -254,8 +254,8 @@ int run_ping(const char* ifname, uint32_t n_trips, bool fd) {
       if (bad < 5) {
         uint32_t got_seq = 0;
         for (size_t i = 0; i < 4 && i < r.len; ++i) got_seq |= static_cast<uint32_t>(r.data[i]) << (8 * i);
-        std::fprintf(stderr, "ping: round trip %u: bad reply id 0x%x len %u (seq field %u, %zd bytes)\n", seq,
-                     r.can_id, r.len, got_seq, got);
+        std::fprintf(stderr, "ping: round trip %u: bad reply id 0x%x len %u (seq field %u, %zd bytes)\n", seq, r.can_id,
+                     r.len, got_seq, got);
       }
       ++bad;
     }

@@ -40,7 +40,8 @@ struct LockRig {
   FakeBus bus;
   MemoryEpochStore epochs;
   security::UnlockSession session{security::build_time_key(), kDeviceId};
-  std::unique_ptr<hil::FirmwareNode<FakeEndpoint>> fw = std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, opts());
+  std::unique_ptr<hil::FirmwareNode<FakeEndpoint>> fw =
+      std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, opts());
   std::int64_t now_ns = 1000 * kMs;
   std::uint32_t next_index = 0;
   std::uint8_t seq = 0;
@@ -172,7 +173,9 @@ struct LockRig {
 };
 
 inline std::int32_t kp_raw(double v_per_um) { return static_cast<std::int32_t>(std::lround(v_per_um * (1 << 28))); }
-inline ParamRequest write_kp(double v) { return {ParamCommand::write, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, kp_raw(v)}; }
+inline ParamRequest write_kp(double v) {
+  return {ParamCommand::write, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, kp_raw(v)};
+}
 inline ParamRequest simple(ParamCommand c) { return {c, 0, 0, 0, 0}; }
 
 }  // namespace testing_support

@@ -84,12 +84,13 @@ TEST(DbcStrict, EveryFrameOfADemoSessionDecodesStrictly) {
   r.run_samples(50);
   s.unlock();
   s.security({SecurityCommand::status, 0});
-  for (const ParamRequest q : {ParamRequest{ParamCommand::get_info, 0, 0, 0, 0}, ParamRequest{ParamCommand::describe, 0, 3, 0, 0},
-                               ParamRequest{ParamCommand::describe, 0, 3, protocol::kDescribeNameChunk, 0},
-                               ParamRequest{ParamCommand::state, 0, protocol::kStateGeneral, 0, 0},
-                               ParamRequest{ParamCommand::state, 0, protocol::kStateBoot, 0, 0},
-                               ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, 0},
-                               ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 1, 0}})
+  for (const ParamRequest q :
+       {ParamRequest{ParamCommand::get_info, 0, 0, 0, 0}, ParamRequest{ParamCommand::describe, 0, 3, 0, 0},
+        ParamRequest{ParamCommand::describe, 0, 3, protocol::kDescribeNameChunk, 0},
+        ParamRequest{ParamCommand::state, 0, protocol::kStateGeneral, 0, 0},
+        ParamRequest{ParamCommand::state, 0, protocol::kStateBoot, 0, 0},
+        ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, 0},
+        ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 1, 0}})
     r.param(q);
   EXPECT_EQ(r.param(write_kp(0.05)).status, ParamStatus::ok);
   EXPECT_EQ(r.param(simple(ParamCommand::commit)).status, ParamStatus::ok);
@@ -101,14 +102,16 @@ TEST(DbcStrict, EveryFrameOfADemoSessionDecodesStrictly) {
   EXPECT_EQ(r.param(simple(ParamCommand::discard)).status, ParamStatus::ok);
   EXPECT_EQ(r.param(simple(ParamCommand::defaults)).status, ParamStatus::ok);
   EXPECT_EQ(r.param(simple(ParamCommand::discard)).status, ParamStatus::ok);
-  EXPECT_EQ(r.param({ParamCommand::mode, 0, protocol::kModeAdaptation, protocol::kAdaptationFreeze, 0}).status, ParamStatus::ok);
+  EXPECT_EQ(r.param({ParamCommand::mode, 0, protocol::kModeAdaptation, protocol::kAdaptationFreeze, 0}).status,
+            ParamStatus::ok);
   EXPECT_EQ(r.param(write_kp(7.95)).status, ParamStatus::out_of_range);  // a refusal answer too
   // A stream (servoctl's default e,u every 20th sample) and a capture upload.
   s.telemetry({TelemetryCommand::stream_start, 0, (1u << 1) | (1u << 4), 20, 0, 0, 0});
   r.run_samples(200);
   s.telemetry({TelemetryCommand::stream_stop, 0, 0, 0, 0, 0, 0});
   s.telemetry({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, 1000});
-  s.telemetry({TelemetryCommand::capture_arm, 0, (1u << 1) | (1u << 3), 16, static_cast<std::uint8_t>(protocol::Trigger::now), 1, 0});
+  s.telemetry({TelemetryCommand::capture_arm, 0, (1u << 1) | (1u << 3), 16,
+               static_cast<std::uint8_t>(protocol::Trigger::now), 1, 0});
   r.run_samples(40);
   s.telemetry({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0});
   s.telemetry({TelemetryCommand::capture_index, 0, 0, 0, 0, 0, 0});
@@ -153,7 +156,8 @@ TEST(DbcStrict, TheDecoderRefusesWhatAStrictToolRefuses) {
   EXPECT_EQ(db.check(0x60F, false, false, false, get_info, 8), "") << "node 15: node 1's layout";
   EXPECT_NE(db.check(0x601, false, false, false, get_info, 2).find("DLC 2, the DBC declares 8"), std::string::npos);
   const std::uint8_t unknown[8] = {0x7F};
-  EXPECT_NE(db.check(0x601, false, false, false, unknown, 8).find("multiplexor command = 127 is not declared"), std::string::npos);
+  EXPECT_NE(db.check(0x601, false, false, false, unknown, 8).find("multiplexor command = 127 is not declared"),
+            std::string::npos);
   std::uint8_t read_which_2[8] = {0x10, 1, 60, 2};
   EXPECT_NE(db.check(0x601, false, false, false, read_which_2, 8).find("read_which = 2 outside"), std::string::npos);
   EXPECT_NE(db.check(0x123, false, false, false, get_info, 8).find("not a message"), std::string::npos);

@@ -33,7 +33,8 @@ struct Rig {
   std::unique_ptr<hil::FirmwareNode<FakeEndpoint>> fw;
   hil::PlantNode<FakeEndpoint> plant;
   Rig(const params::ParamSet& set, const hil::FaultInjection& faults = {}, hil::FirmwareNodeOptions fo = {})
-      : drive(sim::load_preset("hdd")), fw(std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, fo)),
+      : drive(sim::load_preset("hdd")),
+        fw(std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, fo)),
         plant(bus.plant, drive, 1, faults) {
     EXPECT_EQ(fw->loop().stage(set).status, params::ParamStatus::ok);
   }
@@ -71,11 +72,11 @@ TEST(HilNodes, GapsDuplicatesStaleAndMalformedFramesAreCountedNotApplied) {
   Rig rig(scenario_set(2, params::Scenario::sine200), faults);
   for (std::uint32_t k = 0; k < 1000; ++k) rig.sample(false, k * 100000);
   const auto& c = rig.fw->counters();
-  EXPECT_EQ(c.missed, 5u);                     // one gap of five
+  EXPECT_EQ(c.missed, 5u);  // one gap of five
   EXPECT_EQ(c.samples, 1000u - 5u);
-  EXPECT_EQ(c.stale, 1000u / 50 + (1000u / 70)); // duplicates and out-of-order resends
-  EXPECT_EQ(c.malformed, 1000u / 30);          // the 7-byte SAMPLEs
-  EXPECT_EQ(c.unknown_ids, 1000u / 30);        // the unknown id
+  EXPECT_EQ(c.stale, 1000u / 50 + (1000u / 70));         // duplicates and out-of-order resends
+  EXPECT_EQ(c.malformed, 1000u / 30);                    // the 7-byte SAMPLEs
+  EXPECT_EQ(c.unknown_ids, 1000u / 30);                  // the unknown id
   EXPECT_EQ(rig.plant.counters().missing_commands, 5u);  // the plant held its code over the gap
   EXPECT_EQ(rig.plant.counters().stale_commands, 0u);    // nothing answered twice
 }
@@ -139,7 +140,8 @@ TEST(HilNodes, AGainChangedOverCanMidRunLandsOnASampleBoundary) {
   Rig rig(scenario_set(1, params::Scenario::sine200));
   std::int64_t t = 0;
   for (std::uint32_t k = 0; k < 500; ++k, t += 100000) rig.sample(false, t);
-  const std::uint8_t generation_before = rig.plant.counters().commands ? static_cast<std::uint8_t>(rig.fw->loop().generation()) : 0;
+  const std::uint8_t generation_before =
+      rig.plant.counters().commands ? static_cast<std::uint8_t>(rig.fw->loop().generation()) : 0;
   // The host (on the plant's side of the bus) writes pid_kp = 0.05 V/um and commits, between samples.
   const auto send_request = [&](const protocol::ParamRequest& q) {
     hal::CanFrame f{};
@@ -157,8 +159,10 @@ TEST(HilNodes, AGainChangedOverCanMidRunLandsOnASampleBoundary) {
     return r;
   };
   const std::int32_t kp_raw = static_cast<std::int32_t>(std::lround(0.05 * (1 << 28)));
-  EXPECT_EQ(send_request({protocol::ParamCommand::write, 1, static_cast<std::uint8_t>(params::ParamId::pid_kp), 0, kp_raw}).status,
-            params::ParamStatus::ok);
+  EXPECT_EQ(
+      send_request({protocol::ParamCommand::write, 1, static_cast<std::uint8_t>(params::ParamId::pid_kp), 0, kp_raw})
+          .status,
+      params::ParamStatus::ok);
   const auto committed = send_request({protocol::ParamCommand::commit, 2, 0, 0, 0});
   ASSERT_EQ(committed.status, params::ParamStatus::ok);
   EXPECT_EQ(committed.data, rig.fw->loop().generation() + 1);

@@ -24,7 +24,9 @@ using Adapter = app::StoreAdapter<hal::EmulatedFlash>;
 constexpr std::uint32_t kPage = 2048, kPages = 2;  // one 2 KiB page per slot, as on the G4/G0
 
 std::string temp_flash(const char* tag) {
-  return (std::filesystem::temp_directory_path() / ("hddservo_" + std::string(tag) + "_" + std::to_string(::getpid()) + ".flash")).string();
+  return (std::filesystem::temp_directory_path() /
+          ("hddservo_" + std::string(tag) + "_" + std::to_string(::getpid()) + ".flash"))
+      .string();
 }
 
 // A drive with storage fitted, booted the way servo-fw boots: load, stage what was loaded, report it.
@@ -57,8 +59,8 @@ TEST(PersistenceOverCan, SavedSetComesBackAfterARestart) {
     d.rig.sample();
     const auto s = d.rig.param(simple(ParamCommand::save));
     ASSERT_EQ(s.status, ParamStatus::ok);
-    EXPECT_EQ(s.arg, 0);   // slot A
-    EXPECT_EQ(s.data, 1u); // generation 1
+    EXPECT_EQ(s.arg, 0);                                      // slot A
+    EXPECT_EQ(s.data, 1u);                                    // generation 1
     const auto s2 = d.rig.param(simple(ParamCommand::save));  // again: the other slot, the next generation
     EXPECT_EQ(s2.arg, 1);
     EXPECT_EQ(s2.data, 2u);
@@ -153,7 +155,8 @@ TEST(PersistenceOverCan, LoadAndDefaultsOnlyStageTheCommitAppliesThem) {
             protocol::kStateWriteLock | protocol::kStateUnlocked | protocol::kStateStorage);
   EXPECT_EQ(r.sample(), gen);
   EXPECT_EQ(active_kp(r), kp_raw(0.03));
-  EXPECT_EQ(r.param({ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 1, 0}).data, static_cast<std::uint32_t>(kp_raw(0.05)));
+  EXPECT_EQ(r.param({ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 1, 0}).data,
+            static_cast<std::uint32_t>(kp_raw(0.05)));
   ASSERT_EQ(r.param(simple(ParamCommand::commit)).status, ParamStatus::ok);
   EXPECT_EQ(r.sample(), static_cast<std::uint8_t>(gen + 1));
   EXPECT_EQ(active_kp(r), kp_raw(0.05));
@@ -235,8 +238,8 @@ TEST(PersistenceOverCan, PowerCutAtEveryStepOfASaveLeavesTheOldOrTheNewSet) {
       const bool random = model == hal::CutModel::partial_bits || model == hal::CutModel::garbage;
       for (std::uint64_t seed = 1; seed <= (random ? 4u : 1u); ++seed) {
         for (std::uint64_t k = 0;; ++k) {
-          SCOPED_TRACE(::testing::Message() << "model " << hal::to_string(model) << " seed " << seed << " cut at step " << k
-                                            << (ecc ? " ecc" : ""));
+          SCOPED_TRACE(::testing::Message() << "model " << hal::to_string(model) << " seed " << seed << " cut at step "
+                                            << k << (ecc ? " ecc" : ""));
           hal::EmulatedFlash flash(kPage, kPages);
           flash.model_ecc(ecc);
           params::ParamSet old_set, new_set;
@@ -292,8 +295,8 @@ TEST(PersistenceOverCan, PowerCutAtEveryStepOfASaveLeavesTheOldOrTheNewSet) {
   }
   // 25 steps a save on 2 KiB pages (1 erase + 24 double words of the 52-parameter slot) + the uncut run, per model run.
   EXPECT_EQ(points, 2 * (4 + 2 * 4) * 26);
-  std::printf("[   INFO   ] %d power-cut points of a SAVE over CAN: %d boots loaded the old set, %d the new one\n", points, old_sets,
-              new_sets);
+  std::printf("[   INFO   ] %d power-cut points of a SAVE over CAN: %d boots loaded the old set, %d the new one\n",
+              points, old_sets, new_sets);
 }
 
 }  // namespace

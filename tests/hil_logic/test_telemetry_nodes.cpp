@@ -31,7 +31,8 @@ struct TelemetryRig {
   std::uint8_t seq = 0;
 
   TelemetryRig(int controller, params::Scenario scenario)
-      : drive(sim::load_preset("hdd")), fw(std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, hil::FirmwareNodeOptions{})),
+      : drive(sim::load_preset("hdd")),
+        fw(std::make_unique<hil::FirmwareNode<FakeEndpoint>>(bus.firmware, hil::FirmwareNodeOptions{})),
         plant(bus.plant, drive, 1, {}) {
     auto set = params::default_params();
     params::apply_scenario(set, scenario);
@@ -114,7 +115,8 @@ TEST(Telemetry, StreamCarriesTheFirmwaresOwnWordsForEveryDecimatedSample) {
     ASSERT_TRUE(row.complete(kAllStreamable));
     EXPECT_EQ(row.k, expected_k);
     const auto& t = rig.truth.at(row.k);
-    for (std::uint8_t s = 1; s < protocol::kSignalCount; ++s) EXPECT_EQ(row.raw[s], t.v[s]) << "k " << row.k << " signal " << int(s);
+    for (std::uint8_t s = 1; s < protocol::kSignalCount; ++s)
+      EXPECT_EQ(row.raw[s], t.v[s]) << "k " << row.k << " signal " << int(s);
     some_nonzero_estimate = some_nonzero_estimate || (t[Signal::m_hat] != 0 && t[Signal::w_hat_max] != 0);
     expected_k += kDecimation;
   }
@@ -161,7 +163,8 @@ TEST(Telemetry, EveryDroppedFrameIsCountedAndTheRestStillLandsInItsRow) {
   hil::StreamAssembler host(mask, 2);
   std::set<std::size_t> dropped;
   for (std::size_t i = 0; i < rig.telemetry.size(); ++i) {
-    const bool drop = i % 13 == 5 || (i >= 1000 && i < 1020) || (i >= 65500 && i < 65800) || i + 3 >= rig.telemetry.size();
+    const bool drop =
+        i % 13 == 5 || (i >= 1000 && i < 1020) || (i >= 65500 && i < 65800) || i + 3 >= rig.telemetry.size();
     if (drop) {
       dropped.insert(i);
       continue;
@@ -196,11 +199,14 @@ TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   TelemetryRig rig(2, params::Scenario::step5);
   const std::uint16_t mask = protocol::kCapturableMask;  // all nine capturable signals
   const std::uint16_t samples = 1500;
-  ASSERT_EQ(rig.ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, hil::raw_value(Signal::x_d, 0.25)}).status, params::ParamStatus::ok);
-  const auto arm = rig.ask({TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(protocol::Trigger::step), 0, 0});
+  ASSERT_EQ(rig.ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, hil::raw_value(Signal::x_d, 0.25)}).status,
+            params::ParamStatus::ok);
+  const auto arm = rig.ask(
+      {TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(protocol::Trigger::step), 0, 0});
   ASSERT_EQ(arm.status, params::ParamStatus::ok);
   EXPECT_EQ(arm.data, app::kCaptureWords / 9);
-  EXPECT_EQ(rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}).arg, static_cast<std::uint8_t>(protocol::CaptureState::armed));
+  EXPECT_EQ(rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}).arg,
+            static_cast<std::uint8_t>(protocol::CaptureState::armed));
   for (int k = 0; k < 6000; ++k) rig.sample(std::int64_t{k} * 100000);
   const auto st = rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0});
   ASSERT_EQ(st.arg, static_cast<std::uint8_t>(protocol::CaptureState::done));
@@ -208,7 +214,8 @@ TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   const std::uint32_t first = rig.ask({TelemetryCommand::capture_index, 0, 0, 0, 0, 0, 0}).data;
   // The trigger: the first sample whose reference jumped (step5: 5 um square wave).
   ASSERT_GT(first, 0u);
-  EXPECT_GE(std::abs(rig.truth.at(first)[Signal::x_d] - rig.truth.at(first - 1)[Signal::x_d]), hil::raw_value(Signal::x_d, 0.25));
+  EXPECT_GE(std::abs(rig.truth.at(first)[Signal::x_d] - rig.truth.at(first - 1)[Signal::x_d]),
+            hil::raw_value(Signal::x_d, 0.25));
   for (std::uint32_t k = 1; k < first; ++k) EXPECT_EQ(rig.truth.at(k)[Signal::x_d], rig.truth.at(k - 1)[Signal::x_d]);
   // Upload in chunks of 100 samples, dropping some frames of the second chunk on the way: the
   // assembler sees the gap and the chunk is asked for again.
@@ -235,17 +242,21 @@ TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   for (std::uint32_t i = 0; i < samples; ++i) {
     const auto& t = rig.truth.at(first + i);
     for (std::size_t slot = 0; slot < host.signals().size(); ++slot)
-      ASSERT_EQ(host.raw(i, slot), t[host.signals()[slot]]) << "sample " << i << " signal " << int(host.signals()[slot]);
+      ASSERT_EQ(host.raw(i, slot), t[host.signals()[slot]])
+          << "sample " << i << " signal " << int(host.signals()[slot]);
   }
   const std::string csv = host.csv(first);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "k,t_s,e_um,x_um,x_d_um,u_V,sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,faults,generation");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "k,t_s,e_um,x_um,x_d_um,u_V,sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,faults,generation");
 }
 
 TEST(Telemetry, BadRequestsAreRefusedNamingWhatAndChangeNothing) {
   TelemetryRig rig(1, params::Scenario::sine200);
   // decimation 0, undefined signal bits, no signals
-  EXPECT_EQ(rig.ask({TelemetryCommand::stream_start, 0, 1u << 1, 0, 0, 0, 0}).status, params::ParamStatus::out_of_range);
-  EXPECT_EQ(rig.ask({TelemetryCommand::stream_start, 0, 1u << 12, 10, 0, 0, 0}).status, params::ParamStatus::unknown_id);
+  EXPECT_EQ(rig.ask({TelemetryCommand::stream_start, 0, 1u << 1, 0, 0, 0, 0}).status,
+            params::ParamStatus::out_of_range);
+  EXPECT_EQ(rig.ask({TelemetryCommand::stream_start, 0, 1u << 12, 10, 0, 0, 0}).status,
+            params::ParamStatus::unknown_id);
   EXPECT_EQ(rig.ask({TelemetryCommand::stream_start, 0, 0, 10, 0, 0, 0}).status, params::ParamStatus::malformed);
   for (int k = 0; k < 50; ++k) rig.sample(std::int64_t{k} * 100000);
   EXPECT_TRUE(rig.telemetry.empty());
@@ -254,10 +265,14 @@ TEST(Telemetry, BadRequestsAreRefusedNamingWhatAndChangeNothing) {
   const auto big = rig.ask({TelemetryCommand::capture_arm, 0, four, 4097, 0, 0, 0});
   EXPECT_EQ(big.status, params::ParamStatus::out_of_range);
   EXPECT_EQ(big.data, 4096u);
-  EXPECT_EQ(rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}).arg, static_cast<std::uint8_t>(protocol::CaptureState::idle));
-  EXPECT_EQ(rig.ask({TelemetryCommand::capture_arm, 0, 1u << 8, 10, 0, 0, 0}).status, params::ParamStatus::unknown_id);  // w_hat_max
-  EXPECT_EQ(rig.ask({TelemetryCommand::capture_arm, 0, four, 10, 9, 0, 0}).status, params::ParamStatus::malformed);     // trigger 9
-  EXPECT_EQ(rig.ask({TelemetryCommand::capture_upload, 0, 0, 10, 0, 0, 0}).status, params::ParamStatus::wrong_state);   // nothing captured
+  EXPECT_EQ(rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}).arg,
+            static_cast<std::uint8_t>(protocol::CaptureState::idle));
+  EXPECT_EQ(rig.ask({TelemetryCommand::capture_arm, 0, 1u << 8, 10, 0, 0, 0}).status,
+            params::ParamStatus::unknown_id);  // w_hat_max
+  EXPECT_EQ(rig.ask({TelemetryCommand::capture_arm, 0, four, 10, 9, 0, 0}).status,
+            params::ParamStatus::malformed);  // trigger 9
+  EXPECT_EQ(rig.ask({TelemetryCommand::capture_upload, 0, 0, 10, 0, 0, 0}).status,
+            params::ParamStatus::wrong_state);  // nothing captured
   // Malformed frames: short, padding not zero, a free command of the range.
   const auto raw = [&](std::initializer_list<std::uint8_t> bytes) {
     hal::CanFrame f{};

@@ -17,7 +17,6 @@ namespace {
 using namespace hddservo;
 using namespace testing_support;
 
-
 TEST(WriteLockOverCan, UnlockThenAGainChangeLandsOnTheNextSample) {
   LockRig rig;
   const std::uint8_t gen = rig.sample();
@@ -59,11 +58,15 @@ TEST(WriteLockOverCan, EveryUnauthorizedWriteIsRefusedAndChangesNothing) {
        UnlockResult::wrong_response},
       {"response computed with another key",
        [&](LockRig& r) {
-         last_detail = r.respond(LockRig::answer(r.challenge(), *security::parse_key_hex("00112233445566778899aabbccddeeff"))).detail;
+         last_detail =
+             r.respond(LockRig::answer(r.challenge(), *security::parse_key_hex("00112233445566778899aabbccddeeff")))
+                 .detail;
        },
        UnlockResult::wrong_response},
       {"response for another device id",
-       [&](LockRig& r) { last_detail = r.respond(LockRig::answer(r.challenge(), security::build_time_key(), 2)).detail; },
+       [&](LockRig& r) {
+         last_detail = r.respond(LockRig::answer(r.challenge(), security::build_time_key(), 2)).detail;
+       },
        UnlockResult::wrong_response},
       {"replayed response, no challenge outstanding",
        [&](LockRig& r) {
@@ -100,7 +103,8 @@ TEST(WriteLockOverCan, EveryUnauthorizedWriteIsRefusedAndChangesNothing) {
          r.advance_ms(30'000);
        },
        UnlockResult::ok},
-      {"explicit LOCK", [](LockRig& r) {
+      {"explicit LOCK",
+       [](LockRig& r) {
          r.unlock();
          r.security_frame(security::kSecurityRequestBase, {0x51});
        },
@@ -167,8 +171,10 @@ TEST(WriteLockOverCan, EveryUnauthorizedWriteIsRefusedAndChangesNothing) {
               static_cast<std::uint32_t>(kp_raw(0.04)));
   }
   EXPECT_EQ(refused, static_cast<int>(cases.size()) * 6);
-  std::printf("[   INFO   ] %zu ways of not being unlocked x 6 gated requests = %d refusals, active and staged sets unchanged each time\n",
-              cases.size(), refused);
+  std::printf(
+      "[   INFO   ] %zu ways of not being unlocked x 6 gated requests = %d refusals, active and staged sets unchanged "
+      "each time\n",
+      cases.size(), refused);
 }
 
 TEST(WriteLockOverCan, RefusalsWhileUnlockedCarryTheRightCode) {
@@ -178,20 +184,24 @@ TEST(WriteLockOverCan, RefusalsWhileUnlockedCarryTheRightCode) {
   const auto id = [](ParamId p) { return static_cast<std::uint8_t>(p); };
   // pid_kp max is 7.9 V/um: 7.95 is out of range (raw just above the max as well).
   EXPECT_EQ(rig.param(write_kp(7.95)).status, ParamStatus::out_of_range);
-  EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::pid_kp), 0, params::kParamTable[params::kIndex<ParamId::pid_kp>].max_raw + 1}).status,
+  EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::pid_kp), 0,
+                       params::kParamTable[params::kIndex<ParamId::pid_kp>].max_raw + 1})
+                .status,
             ParamStatus::out_of_range);
   EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::pid_kp), 0, -1}).status, ParamStatus::out_of_range);
   EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::controller), 0, 5}).status, ParamStatus::out_of_range);
   EXPECT_EQ(rig.param({ParamCommand::write, 0, 99, 0, 1}).status, ParamStatus::unknown_id);
   // Board scaling while the controller runs.
-  EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::dac_full_scale), 0, 2 << 24}).status, ParamStatus::wrong_state);
+  EXPECT_EQ(rig.param({ParamCommand::write, 0, id(ParamId::dac_full_scale), 0, 2 << 24}).status,
+            ParamStatus::wrong_state);
   EXPECT_EQ(rig.param(simple(ParamCommand::commit)).status, ParamStatus::ok);  // nothing staged: same set again
   rig.run_samples(2);
   EXPECT_EQ(rig.fw->loop().params(), active);
   // A malformed security frame changes nothing: a CHALLENGE_REQUEST without its purpose, a host
   // sending 0x53, a LOCK with a non-zero byte after it (zero padding up to 8 bytes is a LOCK), a
   // 7-byte response.
-  for (auto bytes : {std::vector<std::uint8_t>{0x50}, std::vector<std::uint8_t>{0x53}, std::vector<std::uint8_t>{0x51, 0x01}}) {
+  for (auto bytes :
+       {std::vector<std::uint8_t>{0x50}, std::vector<std::uint8_t>{0x53}, std::vector<std::uint8_t>{0x51, 0x01}}) {
     hal::CanFrame f{};
     f.id = protocol::frame_id(security::kSecurityRequestBase, kNode);
     f.length = static_cast<std::uint8_t>(bytes.size());
@@ -209,7 +219,8 @@ TEST(WriteLockOverCan, RefusalsWhileUnlockedCarryTheRightCode) {
 TEST(WriteLockOverCan, WithoutALockEveryRequestIsAnsweredOpen) {
   FakeBus bus;
   hil::FirmwareNode<FakeEndpoint> fw(bus.firmware, {});
-  for (auto bytes : {std::vector<std::uint8_t>{0x50, 0x01}, std::vector<std::uint8_t>{0x52}, std::vector<std::uint8_t>{0x51}}) {
+  for (auto bytes :
+       {std::vector<std::uint8_t>{0x50, 0x01}, std::vector<std::uint8_t>{0x52}, std::vector<std::uint8_t>{0x51}}) {
     hal::CanFrame f{};
     f.id = protocol::frame_id(security::kSecurityRequestBase, kNode);
     f.length = static_cast<std::uint8_t>(bytes.size());

@@ -83,7 +83,8 @@ TEST(OutputFile, MissingDirectoryIsNamedWithTheReason) {
     hostlib::write_file_atomically(target, "x");
     FAIL();
   } catch (const hostlib::OutputError& e) {
-    EXPECT_EQ(std::string(e.what()), target.string() + ": cannot write: directory '" + (dir.path / "no_such_dir").string() + "' does not exist");
+    EXPECT_EQ(std::string(e.what()), target.string() + ": cannot write: directory '" +
+                                         (dir.path / "no_such_dir").string() + "' does not exist");
   }
   EXPECT_THROW(hostlib::check_output_path(target), hostlib::OutputError);
   EXPECT_THROW(hostlib::write_file_atomically(dir.path, "x"), hostlib::OutputError);  // a directory

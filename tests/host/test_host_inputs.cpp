@@ -51,17 +51,21 @@ TEST(ParamFile, RoundTripsThroughItsOwnFormat) {
 }
 
 TEST(ParamFile, BadFilesNameFileLineAndParameter) {
-  EXPECT_EQ(error_of("nn_lambda = 595\nnn_lamda = 3\n"), "gains.toml:2: unknown parameter 'nn_lamda' (did you mean 'nn_lambda'?)");
+  EXPECT_EQ(error_of("nn_lambda = 595\nnn_lamda = 3\n"),
+            "gains.toml:2: unknown parameter 'nn_lamda' (did you mean 'nn_lambda'?)");
   EXPECT_NE(error_of("\n\nnn_k = 1.0\n").find("gains.toml:3: nn_k: 1 is outside [0, 0.0078] V*s/um"), std::string::npos)
       << error_of("\n\nnn_k = 1.0\n");
-  EXPECT_NE(error_of("controller = \"fast\"\n").find("gains.toml:1: controller: 'fast' is not a valid choice"), std::string::npos);
+  EXPECT_NE(error_of("controller = \"fast\"\n").find("gains.toml:1: controller: 'fast' is not a valid choice"),
+            std::string::npos);
   EXPECT_NE(error_of("rbf_nx = 2.5\n").find("gains.toml:1: rbf_nx"), std::string::npos);
   EXPECT_NE(error_of("nn_k = [1, 2]\n").find("gains.toml:1: nn_k: expected a number"), std::string::npos);
   EXPECT_NE(error_of("nn_k = \n").find("gains.toml:1:"), std::string::npos);  // TOML syntax
   EXPECT_NE(error_of("nn_k = nan\n").find("not a finite number"), std::string::npos);
   // Each value in range but the leakage T gamma sigma_w = 70 would not contract.
-  EXPECT_NE(error_of("nn_gamma = 100\nnn_sigma_w = 7000\n").find("gains.toml:2: nn_sigma_w: parameter set is inconsistent"),
-            std::string::npos) << error_of("nn_gamma = 100\nnn_sigma_w = 7000\n");
+  EXPECT_NE(
+      error_of("nn_gamma = 100\nnn_sigma_w = 7000\n").find("gains.toml:2: nn_sigma_w: parameter set is inconsistent"),
+      std::string::npos)
+      << error_of("nn_gamma = 100\nnn_sigma_w = 7000\n");
 }
 
 TEST(Csv, BadRowsNameTheirLine) {
@@ -93,7 +97,8 @@ TEST(Replay, IsBitExactWithServoLoopAndRejectsFractionalCounts) {
   const auto result = replay::run_replay(set, counts, replay::ReplayOptions{true});
   app::ServoLoop loop;
   ASSERT_EQ(loop.stage(set).status, params::ParamStatus::ok);
-  for (std::size_t k = 0; k < counts.size(); ++k) ASSERT_EQ(result.samples[k].record.dac_counts, loop.step(counts[k])) << k;
+  for (std::size_t k = 0; k < counts.size(); ++k)
+    ASSERT_EQ(result.samples[k].record.dac_counts, loop.step(counts[k])) << k;
   EXPECT_LT(result.max_twin_difference_V, 5.0 / 32768);
 
   const auto table = hostlib::parse_csv("adc_counts\n1\n2.5\n", "rec.csv");
@@ -113,8 +118,10 @@ TEST(Replay, CountsOutsideTheSixteenBitAdcAreRefusedWithTheirLine) {
     }
     return std::string();
   };
-  EXPECT_EQ(err("adc_counts\n0\n70000\n"), "rec.csv:3: adc_counts: 70000 is outside the 16-bit ADC's range [-32768, 32767]");
-  EXPECT_EQ(err("adc_counts\n-32769\n"), "rec.csv:2: adc_counts: -32769 is outside the 16-bit ADC's range [-32768, 32767]");
+  EXPECT_EQ(err("adc_counts\n0\n70000\n"),
+            "rec.csv:3: adc_counts: 70000 is outside the 16-bit ADC's range [-32768, 32767]");
+  EXPECT_EQ(err("adc_counts\n-32769\n"),
+            "rec.csv:2: adc_counts: -32769 is outside the 16-bit ADC's range [-32768, 32767]");
   EXPECT_EQ(err("adc_counts\n-32768\n32767\n"), "");
 }
 
@@ -158,7 +165,8 @@ TEST(Metrics, ATransientOutsideTheRunIsRefused) {
     return std::string();
   };
   EXPECT_EQ(message(-1), "transient -1 s: must be 0 s or more");  // was cast to size_t
-  EXPECT_EQ(message(0.1), "transient 0.1 s: not inside the run (1000 samples, 0.1000 s): no samples left for the metrics");
+  EXPECT_EQ(message(0.1),
+            "transient 0.1 s: not inside the run (1000 samples, 0.1000 s): no samples left for the metrics");
   EXPECT_NE(message(5), "");
   EXPECT_THROW(loop::compute_metrics({}, {0.0, 0.05}), std::invalid_argument);  // an empty run
 }
@@ -181,7 +189,8 @@ TEST(UserValues, ChoicesAreAcceptedByName) {
 
 TEST(ParamTable, ListsEveryParameterWithUnitRangeAndDefault) {
   const std::string table = replay::parameter_table();
-  for (const auto& p : params::kParamTable) EXPECT_NE(table.find(std::string(p.name) + " "), std::string::npos) << p.name;
+  for (const auto& p : params::kParamTable)
+    EXPECT_NE(table.find(std::string(p.name) + " "), std::string::npos) << p.name;
   EXPECT_NE(table.find("off | pid | nn"), std::string::npos) << table;
   EXPECT_NE(table.find("V*s/um"), std::string::npos) << table;
   EXPECT_NE(table.find("[0, 0.0078"), std::string::npos) << table;  // nn_k's range
@@ -212,8 +221,8 @@ TEST(ReplayTool, MalformedInputExitsWithTwoAndNamesTheLine) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "in.csv") << "adc_counts\n0\n1\nbogus\n";
   const std::string out = (dir / "out.csv").string();
-  const std::string cmd = std::string(SERVO_REPLAY_EXE) + " --input " + (dir / "in.csv").string() + " --out " + out + " 2>" +
-                          (dir / "err.txt").string();
+  const std::string cmd = std::string(SERVO_REPLAY_EXE) + " --input " + (dir / "in.csv").string() + " --out " + out +
+                          " 2>" + (dir / "err.txt").string();
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);

@@ -40,8 +40,12 @@ class LoggedReg {
 
 struct FakeGpio {
   FakeGpio(const std::string& port, Log* log)
-      : MODER(port + ".MODER", log), OTYPER(port + ".OTYPER", log), OSPEEDR(port + ".OSPEEDR", log),
-        PUPDR(port + ".PUPDR", log), BSRR(port + ".BSRR", log), AFR{{port + ".AFRL", log}, {port + ".AFRH", log}} {}
+      : MODER(port + ".MODER", log),
+        OTYPER(port + ".OTYPER", log),
+        OSPEEDR(port + ".OSPEEDR", log),
+        PUPDR(port + ".PUPDR", log),
+        BSRR(port + ".BSRR", log),
+        AFR{{port + ".AFRL", log}, {port + ".AFRH", log}} {}
   LoggedReg MODER, OTYPER, OSPEEDR, PUPDR, IDR, ODR, BSRR, LCKR;
   LoggedReg AFR[2];
   LoggedReg BRR;
@@ -51,8 +55,8 @@ struct SpiBus {
   std::deque<std::uint16_t> responses;  // what the slave shifts out, one word per frame
   std::deque<std::uint16_t> rx_fifo;    // received, not yet read
   std::vector<std::uint16_t> sent;
-  bool dead = false;                     // no SCLK: frames never complete
-  bool busy = false;                     // BSY stuck
+  bool dead = false;  // no SCLK: frames never complete
+  bool busy = false;  // BSY stuck
   Log* log = nullptr;
 };
 

@@ -17,7 +17,7 @@ using fakes::Access;
 TEST(Spi, BaudFieldAndControlWords) {
   EXPECT_EQ(s::spi_baud_field(170000000u, 50000000u), 1u);  // 42.5 MHz
   EXPECT_EQ(s::spi_sclk_hz(170000000u, 1u), 42500000u);
-  EXPECT_EQ(s::spi_baud_field(64000000u, 50000000u), 0u);   // 32 MHz
+  EXPECT_EQ(s::spi_baud_field(64000000u, 50000000u), 0u);  // 32 MHz
   EXPECT_EQ(s::spi_baud_field(170000000u, 100000u), 8u) << "no divider slow enough";
   // Master, software NSS, BR 1, mode 0 (CPOL 0, CPHA 0); 16-bit frames.
   EXPECT_EQ(s::spi_cr1(1u, s::SpiMode::mode0), 0x30Cu);
@@ -146,7 +146,7 @@ TEST_F(AdcFixture, ReadClocksOneNopFrameAfterTheTimerLoweredConvst) {
   EXPECT_EQ(static_cast<std::uint32_t>(spi.CR1), 0x30Cu | s::spi::kCr1Spe);
   EXPECT_EQ(static_cast<std::uint32_t>(spi.CR2), 0xF00u);
   log.clear();
-  timer.CNT = 115;  // the timer lowered CONVST/CS: the conversion time since the update has elapsed
+  timer.CNT = 115;                // the timer lowered CONVST/CS: the conversion time since the update has elapsed
   bus.rx_fifo.push_back(0x1234);  // a stale word must not be taken for the sample
   bus.responses.push_back(0x8000 + 0x1000);
   const hddservo::hal::AdcSample a = adc.read();

@@ -38,7 +38,7 @@ TEST(FdcanBitTiming, G0B1At80MHz) {
   EXPECT_EQ(t.nbtp, 0x1E003E0Fu);  // SJW 16, BRP 1, TSEG1 63, TSEG2 16
   EXPECT_EQ(t.data.quanta(), 16u);
   EXPECT_EQ(t.data.sample_point_permille(), 813u);  // 13/16
-  EXPECT_EQ(t.dbtp, 0x00800B22u);  // TDC, BRP 1, TSEG1 12, TSEG2 3, SJW 3
+  EXPECT_EQ(t.dbtp, 0x00800B22u);                   // TDC, BRP 1, TSEG1 12, TSEG2 3, SJW 3
   EXPECT_EQ(t.tdcr, 13u << 8);
 }
 

@@ -84,7 +84,8 @@ struct Rig {
   }
   FakeController c;
   FakeRegs regs{&c};
-  s::StmFlash<FakeRegs> flash{{&regs, reinterpret_cast<volatile std::uint32_t*>(c.mem.data()), kFirstPage, kPages, c.layout}};
+  s::StmFlash<FakeRegs> flash{
+      {&regs, reinterpret_cast<volatile std::uint32_t*>(c.mem.data()), kFirstPage, kPages, c.layout}};
 };
 static_assert(hal::Flash<s::StmFlash<FakeRegs>>);
 

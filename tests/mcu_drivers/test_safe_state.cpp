@@ -36,7 +36,7 @@ TEST_F(SafeStateFixture, BoardConstants) {
 
 TEST_F(SafeStateFixture, AmplifierOffFirstThenZeroCodeWithFreshSpiConfiguration) {
   portb.MODER.preset(0xFFFFFFFFu);  // pin 1 clobbered to analog mode
-  bus.rx_fifo = {0xAAAA, 0xBBBB};    // stale frames of the interrupted code
+  bus.rx_fifo = {0xAAAA, 0xBBBB};   // stale frames of the interrupted code
   s::vcm_safe_state(&portb, &portb, &spi, config);
 
   ASSERT_GE(log.size(), 7u);

@@ -59,7 +59,8 @@ struct BusFdcan : s::Fdcan {
       const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
       const std::uint32_t* e = &ram[f::kTxBufferWord + put * f::kElementWords];
       CanFrame out = f::rx_header(e[0], e[1]);
-      for (std::uint8_t i = 0; i < out.length; ++i) out.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
+      for (std::uint8_t i = 0; i < out.length; ++i)
+        out.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
       bus->push_back(out);
       regs->TXFQS = ((put + 1) % 3) << f::kTxfqsPutPos;
     }
@@ -82,7 +83,7 @@ struct FdcanBoard {
   using Dac = RecordingDac;
   using Can = BusFdcan;
   using Timer = IdleTimer;
-  static constexpr bool kWriteLockFitted = true;  // as a board with a nonce store would
+  static constexpr bool kWriteLockFitted = true;       // as a board with a nonce store would
   static constexpr std::uint32_t kCaptureWords = 512;  // as the images (stm32_common/board.hpp)
   FdcanBoard(s::FdcanRegs* regs, std::uint32_t* ram, s::FdcanConfigRegs* config)
       : can({regs, ram, config, hddservo::stm32g4::G474::kCanTiming, true}, regs, ram) {}
@@ -150,7 +151,8 @@ struct ServiceFixture : ::testing::Test {
   }
   // One telemetry request through RX FIFO element `element` (the FIFO otherwise empty), the pass
   // that answers it; returns the decoded answer from the bus.
-  protocol::TelemetryResponse telemetry_request(std::vector<CanFrame>& bus, std::uint32_t element, const protocol::TelemetryRequest& q) {
+  protocol::TelemetryResponse telemetry_request(std::vector<CanFrame>& bus, std::uint32_t element,
+                                                const protocol::TelemetryRequest& q) {
     put_rx_telemetry(element, q);
     set_rx_fifo(1, element);
     const std::size_t before = bus.size();
@@ -188,7 +190,8 @@ struct ServiceFixture : ::testing::Test {
   }
 };
 
-protocol::ParamRequest request(protocol::ParamCommand c, std::uint8_t seq, std::uint8_t arg0 = 0, std::int32_t value = 0) {
+protocol::ParamRequest request(protocol::ParamCommand c, std::uint8_t seq, std::uint8_t arg0 = 0,
+                               std::int32_t value = 0) {
   protocol::ParamRequest q;
   q.command = c;
   q.seq = seq;
@@ -253,7 +256,8 @@ TEST_F(ServiceFixture, WriteAndCommitOverCanLandAtTheNextSampleInterrupt) {
 }
 
 TEST_F(ServiceFixture, FullRxFifoIsCountedAndNothingInItIsOverwritten) {
-  for (std::uint8_t i = 0; i < 3; ++i) put_rx(i, request(protocol::ParamCommand::get_info, static_cast<std::uint8_t>(10 + i)));
+  for (std::uint8_t i = 0; i < 3; ++i)
+    put_rx(i, request(protocol::ParamCommand::get_info, static_cast<std::uint8_t>(10 + i)));
   set_rx_fifo(3, 0);
   const auto fifo_before = ram;
   // A fourth frame arrives: blocking mode discards it and raises RF0L; line 0 counts it.
@@ -358,8 +362,8 @@ TEST_F(ServiceFixture, WithAWriteLockAttachedWritesAreRefusedUntilUnlocked) {
 }
 
 namespace {
-protocol::TelemetryRequest telemetry(protocol::TelemetryCommand c, std::uint8_t seq, std::uint16_t a = 0, std::uint16_t b = 0,
-                                     protocol::Trigger trigger = protocol::Trigger::now) {
+protocol::TelemetryRequest telemetry(protocol::TelemetryCommand c, std::uint8_t seq, std::uint16_t a = 0,
+                                     std::uint16_t b = 0, protocol::Trigger trigger = protocol::Trigger::now) {
   protocol::TelemetryRequest q;
   q.command = c;
   q.seq = seq;
@@ -368,7 +372,9 @@ protocol::TelemetryRequest telemetry(protocol::TelemetryCommand c, std::uint8_t 
   q.trigger = static_cast<std::uint8_t>(trigger);
   return q;
 }
-constexpr std::uint16_t bit(protocol::Signal sig) { return static_cast<std::uint16_t>(1u << static_cast<std::uint8_t>(sig)); }
+constexpr std::uint16_t bit(protocol::Signal sig) {
+  return static_cast<std::uint16_t>(1u << static_cast<std::uint8_t>(sig));
+}
 }  // namespace
 
 TEST_F(ServiceFixture, StreamStartGivesTelemetryFramesWithConsecutiveSequenceAfterSampleInterrupts) {
@@ -380,8 +386,8 @@ TEST_F(ServiceFixture, StreamStartGivesTelemetryFramesWithConsecutiveSequenceAft
   // Every sample (30000 frames/s) is over the bus budget of 1 Mbit/s: lifted here, where each
   // sample's frames are checked.
   app.telemetry().set_stream_budget_frames_per_s(30000);
-  const protocol::TelemetryResponse r =
-      telemetry_request(bus, 0, telemetry(protocol::TelemetryCommand::stream_start, 5, bit(Signal::e) | bit(Signal::x), 1));
+  const protocol::TelemetryResponse r = telemetry_request(
+      bus, 0, telemetry(protocol::TelemetryCommand::stream_start, 5, bit(Signal::e) | bit(Signal::x), 1));
   EXPECT_EQ(r.status, ParamStatus::ok);
   EXPECT_EQ(r.arg, 3) << "k + two signals per group";
   EXPECT_EQ(app.service_counters().telemetry_requests, 1u);
@@ -433,7 +439,8 @@ TEST_F(ServiceFixture, CaptureArmedWithTriggerNowUploadsTheSamples) {
   board.can.set_room();
   using protocol::Signal;
   using protocol::TelemetryCommand;
-  protocol::TelemetryResponse r = telemetry_request(bus, 0, telemetry(TelemetryCommand::capture_arm, 1, bit(Signal::x), 513));
+  protocol::TelemetryResponse r =
+      telemetry_request(bus, 0, telemetry(TelemetryCommand::capture_arm, 1, bit(Signal::x), 513));
   EXPECT_EQ(r.status, ParamStatus::out_of_range) << "the board's 512-word buffer, not servo-fw's 64 KiB";
   r = telemetry_request(bus, 1, telemetry(TelemetryCommand::capture_arm, 2, bit(Signal::x), 6));
   EXPECT_EQ(r.status, ParamStatus::ok);

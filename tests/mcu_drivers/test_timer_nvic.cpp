@@ -44,7 +44,7 @@ TEST(SampleTimer, DividerNeedsPrescalerOnlyWhenArrOverflows) {
   EXPECT_TRUE(d.exact);
   EXPECT_EQ(std::uint64_t{d.psc + 1} * (d.arr + 1), 170000u);
   EXPECT_LE(d.arr, 65535u);
-  EXPECT_EQ(d.psc, 3u);  // the smallest prescaler that fits: 4 x 42500
+  EXPECT_EQ(d.psc, 3u);                                      // the smallest prescaler that fits: 4 x 42500
   EXPECT_FALSE(s::timer_divider(170000000u, 30000u).exact);  // 5666.67 ticks: not exact
   EXPECT_FALSE(s::timer_divider(170000000u, 0u).exact);
 }

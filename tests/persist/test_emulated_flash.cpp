@@ -102,12 +102,23 @@ TEST(EmulatedFlash, ProgramCutModels) {
     const std::uint64_t got = word_at(f, 0);
     EXPECT_EQ(word_at(f, 8), kErasedWord) << "the second word never started";
     switch (m) {
-      case CutModel::not_started: EXPECT_EQ(got, kErasedWord); break;
-      case CutModel::completed: EXPECT_EQ(got, want); break;
-      case CutModel::half_low: EXPECT_EQ(got, 0xFFFFFFFF12345678u); break;
-      case CutModel::half_high: EXPECT_EQ(got, 0x00FF0F0FFFFFFFFFu); break;
-      case CutModel::partial_bits: EXPECT_EQ(got & want, want) << "only bits to clear may be cleared"; break;
-      case CutModel::garbage: break;
+      case CutModel::not_started:
+        EXPECT_EQ(got, kErasedWord);
+        break;
+      case CutModel::completed:
+        EXPECT_EQ(got, want);
+        break;
+      case CutModel::half_low:
+        EXPECT_EQ(got, 0xFFFFFFFF12345678u);
+        break;
+      case CutModel::half_high:
+        EXPECT_EQ(got, 0x00FF0F0FFFFFFFFFu);
+        break;
+      case CutModel::partial_bits:
+        EXPECT_EQ(got & want, want) << "only bits to clear may be cleared";
+        break;
+      case CutModel::garbage:
+        break;
     }
     // Whatever an interrupted program left (not_started aside), it is programmed: a retry is refused.
     if (m != CutModel::not_started) {
@@ -127,8 +138,12 @@ TEST(EmulatedFlash, EraseCutModels) {
     int erased = 0;
     for (std::uint32_t off = 0; off < 64; off += 8) erased += word_at(f, off) == kErasedWord ? 1 : 0;
     switch (m) {
-      case CutModel::not_started: EXPECT_EQ(erased, 0); break;
-      case CutModel::completed: EXPECT_EQ(erased, 8); break;
+      case CutModel::not_started:
+        EXPECT_EQ(erased, 0);
+        break;
+      case CutModel::completed:
+        EXPECT_EQ(erased, 8);
+        break;
       case CutModel::half_low:
         EXPECT_EQ(word_at(f, 0), kErasedWord);
         EXPECT_EQ(word_at(f, 56), 0u);
@@ -138,7 +153,9 @@ TEST(EmulatedFlash, EraseCutModels) {
         EXPECT_EQ(word_at(f, 56), kErasedWord);
         break;
       case CutModel::partial_bits:
-      case CutModel::garbage: EXPECT_LT(erased, 8); break;
+      case CutModel::garbage:
+        EXPECT_LT(erased, 8);
+        break;
     }
     // The other page is untouched.
     EXPECT_EQ(word_at(f, 64), 0u);
@@ -184,7 +201,7 @@ TEST(EmulatedFlash, CutCountsStepsAcrossCalls) {
   EmulatedFlash f(64, 2);
   f.cut_power_at(3, CutModel::not_started);
   const std::uint64_t w[4] = {1, 2, 3, 4};
-  EXPECT_EQ(f.erase(0), FlashStatus::ok);        // step 0
+  EXPECT_EQ(f.erase(0), FlashStatus::ok);                  // step 0
   EXPECT_EQ(f.program(0, w, 4), FlashStatus::power_lost);  // steps 1, 2 done; 3 cut
   f.power_on();
   EXPECT_EQ(word_at(f, 0), 1u);

@@ -113,8 +113,10 @@ TEST(FlashLockStore, PowerCutAtEveryStepLeavesTheDurableOrTheAttemptedValues) {
   }
   EXPECT_GT(cuts, 6 * 40);
   RecordProperty("cuts", cuts);
-  std::printf("[   INFO   ] %d power cuts over 6 models: every reboot found the durable or the attempted values (%d the attempted epoch)\n",
-              cuts, attempted_won);
+  std::printf(
+      "[   INFO   ] %d power cuts over 6 models: every reboot found the durable or the attempted values (%d the "
+      "attempted epoch)\n",
+      cuts, attempted_won);
 }
 
 // An in-RAM failure count (a power cut is a new session over the same store).
@@ -147,7 +149,8 @@ TEST(FlashLockStore, ChallengesNeverRepeatAcrossRebootsAndTheBackoffSurvivesARes
     ASSERT_EQ(c.result, security::UnlockResult::ok) << "boot " << boot;
     EXPECT_TRUE(seen.insert(c.challenge).second) << "boot " << boot << ": a challenge came back";
     // The right answer clears the persisted count.
-    const auto tag = security::unlock_response(security::build_time_key(), c.challenge, 1, security::Purpose::configure);
+    const auto tag =
+        security::unlock_response(security::build_time_key(), c.challenge, 1, security::Purpose::configure);
     EXPECT_EQ(session.submit_response(1, tag), security::UnlockResult::ok);
   }
   // Three wrong answers, then a reset: the new boot backs off at once.

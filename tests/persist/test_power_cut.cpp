@@ -41,9 +41,7 @@ bool check_old_or_new(const persist::LoadResult& r, const Expect& old_state, con
   return is_new;
 }
 
-std::uint32_t seeds_for(CutModel m) {
-  return (m == CutModel::partial_bits || m == CutModel::garbage) ? 16u : 1u;
-}
+std::uint32_t seeds_for(CutModel m) { return (m == CutModel::partial_bits || m == CutModel::garbage) ? 16u : 1u; }
 
 struct Coverage {
   std::uint64_t cuts = 0;
@@ -64,9 +62,8 @@ Coverage sweep(const Geometry g, int history, bool ecc) {
     for (std::uint32_t seed = 1; seed <= seeds_for(m); ++seed) {
       for (std::uint64_t k = 0; k <= total; ++k) {
         const std::string where = "page " + std::to_string(g.page_size) + " history " + std::to_string(history) +
-                                  (ecc ? " ecc" : "") +
-                                  " model " + std::string(to_string(m)) + " seed " + std::to_string(seed) +
-                                  " K " + std::to_string(k);
+                                  (ecc ? " ecc" : "") + " model " + std::string(to_string(m)) + " seed " +
+                                  std::to_string(seed) + " K " + std::to_string(k);
         EmulatedFlash flash(g.page_size, g.page_count);
         flash.model_ecc(ecc);
         Expect old_state{};
@@ -100,8 +97,8 @@ Coverage sweep(const Geometry g, int history, bool ecc) {
           // The protocol itself, not only the CRC: once the target is erased, its commit word
           // stays erased until the very last step.
           std::uint64_t commit = 0;
-          const std::uint32_t off = Store(flash).first_page(new_state.slot) * g.page_size +
-                                    (persist::kSlotWords - 1) * hal::kWordBytes;
+          const std::uint32_t off =
+              Store(flash).first_page(new_state.slot) * g.page_size + (persist::kSlotWords - 1) * hal::kWordBytes;
           EXPECT_EQ(flash.read(off, &commit, 1), hal::FlashStatus::ok);
           EXPECT_EQ(commit, hal::kErasedWord) << where << ": commit word written before the payload and header";
         }

@@ -20,7 +20,8 @@ std::vector<std::uint8_t> provision(const std::string& key_line, const std::stri
   const std::string dir = ::testing::TempDir(), name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   const std::string key = dir + "/provision_" + name + ".key", out = dir + "/provision_" + name + ".bin";
   std::ofstream(key) << "# a drive\n" << key_line << "\n";
-  const std::string cmd = std::string(HDDSERVO_SOURCE_DIR) + "/scripts/provision-key " + key + " " + id + " " + out + " > /dev/null";
+  const std::string cmd =
+      std::string(HDDSERVO_SOURCE_DIR) + "/scripts/provision-key " + key + " " + id + " " + out + " > /dev/null";
   if (std::system(cmd.c_str()) != 0) return {};
   std::ifstream in(out, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

@@ -66,7 +66,7 @@ TEST(StoreIntegration, ReadBackCatchesALostWrite) {
   for (std::uint32_t word = 0; word < persist::kSlotWords; ++word) {
     EmulatedFlash flash(2048, 2);
     ASSERT_EQ(Store(flash).save(variant(1)).status, SaveStatus::ok);  // slot A
-    DroppingFlash dropping(flash, 2048 + word * hal::kWordBytes);  // a word of slot B
+    DroppingFlash dropping(flash, 2048 + word * hal::kWordBytes);     // a word of slot B
     hddservo::app::ParamStore<DroppingFlash> store(dropping);
     const auto s = store.save(variant(2));
     EXPECT_EQ(s.status, SaveStatus::verify_failed) << "word " << word;

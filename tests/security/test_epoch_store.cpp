@@ -99,7 +99,8 @@ TEST(EpochStore, NoPersistedEpochAndNoEntropyIsRefused) {
   TempDir dir;
   FileEpochStore file((dir.path / "epoch").string());
   sec::UnlockSession persisted(test_key(), kDeviceId);
-  EXPECT_EQ(hddservo::unlock::start_challenges(persisted, file, true, 0), ChallengeStart::ok);  // the epoch separates runs
+  EXPECT_EQ(hddservo::unlock::start_challenges(persisted, file, true, 0),
+            ChallengeStart::ok);  // the epoch separates runs
   FileEpochStore unwritable((dir.path / "missing-dir" / "epoch").string());
   sec::UnlockSession broken(test_key(), kDeviceId);
   EXPECT_EQ(hddservo::unlock::start_challenges(broken, unwritable, true, 5), ChallengeStart::store_failed);

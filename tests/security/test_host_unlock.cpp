@@ -108,7 +108,8 @@ TEST(HostUnlock, CliPrintsTheResponseTheDriveAccepts) {
             status);
   EXPECT_EQ(status, 0);
   EXPECT_EQ(out.substr(0, 4), "683#");
-  run(std::string(SERVO_UNLOCK_RESPONSE_EXE) + " --key-file /nonexistent --challenge " + hex + " --device-id 1 2>/dev/null",
+  run(std::string(SERVO_UNLOCK_RESPONSE_EXE) + " --key-file /nonexistent --challenge " + hex +
+          " --device-id 1 2>/dev/null",
       status);
   EXPECT_NE(status, 0);
   std::remove(key_path.c_str());

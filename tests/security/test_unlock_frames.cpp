@@ -20,8 +20,8 @@ TEST(UnlockFrames, Identifiers) {
   EXPECT_EQ(hddservo::protocol::frame_id(sec::kChallengeBase, 1), 0x281u);
   EXPECT_EQ(hddservo::protocol::frame_id(sec::kUnlockResponseBase, 1), 0x681u);
   // Function codes of their own, clear of FAULT/SAMPLE/COMMAND/HEARTBEAT.
-  for (std::uint32_t base : {sec::kSecurityRequestBase, sec::kSecurityAckBase, sec::kChallengeBase,
-                             sec::kUnlockResponseBase}) {
+  for (std::uint32_t base :
+       {sec::kSecurityRequestBase, sec::kSecurityAckBase, sec::kChallengeBase, sec::kUnlockResponseBase}) {
     EXPECT_EQ(base & hddservo::protocol::kNodeMask, 0u);
     for (std::uint32_t used : {hddservo::protocol::kFaultBase, hddservo::protocol::kSampleBase,
                                hddservo::protocol::kCommandBase, hddservo::protocol::kHeartbeatBase})
@@ -31,9 +31,9 @@ TEST(UnlockFrames, Identifiers) {
 
 TEST(UnlockFrames, RequestRoundTripAndRejects) {
   std::uint8_t b[8]{};
-  for (const sec::SecurityRequest r : {sec::SecurityRequest{SecurityCommand::challenge_request, 1},
-                                       sec::SecurityRequest{SecurityCommand::lock, 0},
-                                       sec::SecurityRequest{SecurityCommand::status, 0}}) {
+  for (const sec::SecurityRequest r :
+       {sec::SecurityRequest{SecurityCommand::challenge_request, 1}, sec::SecurityRequest{SecurityCommand::lock, 0},
+        sec::SecurityRequest{SecurityCommand::status, 0}}) {
     const std::uint8_t len = sec::encode(r, b);
     EXPECT_EQ(len, 8) << "the DBC's PARAM_REQUEST length";
     sec::SecurityRequest back{};
@@ -63,8 +63,8 @@ TEST(UnlockFrames, RequestRoundTripAndRejects) {
 }
 
 TEST(UnlockFrames, AckRoundTripAndLayout) {
-  const sec::SecurityAck a{SecurityCommand::unlock_result, ParamStatus::locked, UnlockResult::wrong_response, 2,
-                           0x0102, 0x0304};
+  const sec::SecurityAck a{
+      SecurityCommand::unlock_result, ParamStatus::locked, UnlockResult::wrong_response, 2, 0x0102, 0x0304};
   std::uint8_t b[8]{};
   sec::encode(a, b);
   const std::uint8_t expected[8] = {0x53, 5, 6, 2, 0x02, 0x01, 0x04, 0x03};

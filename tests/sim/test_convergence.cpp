@@ -78,8 +78,8 @@ TEST(Convergence, HalvingTheSubstepChangesTheOutputByAtMost1e6OfItsPeak) {
     const double order = std::log2(change_coarse / change);
     RecordProperty(std::string(input.name) + " change", std::to_string(change));
     RecordProperty(std::string(input.name) + " order", std::to_string(order));
-    std::printf("%-14s peak %.3f um, change on halving %.2e (from 2x: %.2e), observed order %.2f\n", input.name, scale, change,
-                change_coarse, order);
+    std::printf("%-14s peak %.3f um, change on halving %.2e (from 2x: %.2e), observed order %.2f\n", input.name, scale,
+                change, change_coarse, order);
     EXPECT_GT(scale, 0.3) << input.name << ": the input must move the head";
     EXPECT_LE(change, 1e-6) << input.name;
     EXPECT_GT(order, 1.0) << input.name << ": the scheme must converge";
@@ -88,7 +88,8 @@ TEST(Convergence, HalvingTheSubstepChangesTheOutputByAtMost1e6OfItsPeak) {
 
 TEST(Convergence, ClassicPresetConvergesToo) {
   const PlantParams p = load_preset("classic");
-  const Case sine{"classic Fig. 3 drive", [](int k) { return 0.013 * std::sin(180 * std::numbers::pi * k * kPeriod_s); }};
+  const Case sine{"classic Fig. 3 drive",
+                  [](int k) { return 0.013 * std::sin(180 * std::numbers::pi * k * kPeriod_s); }};
   const double dt = p.numerics.max_substep_s;
   const std::vector<double> base = run(p, dt, sine);
   const std::vector<double> fine = run(p, dt / 2, sine);

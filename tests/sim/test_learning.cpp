@@ -37,7 +37,8 @@ std::vector<loop::FirmwareSample> run(const sim::PlantParams& plant, params::Sce
 double rms_error_um(const std::vector<loop::FirmwareSample>& r, double from_s, double to_s) {
   double sum = 0;
   int n = 0;
-  for (auto k = static_cast<std::size_t>(from_s * 1e4); k < static_cast<std::size_t>(to_s * 1e4) && k < r.size(); ++k, ++n) {
+  for (auto k = static_cast<std::size_t>(from_s * 1e4); k < static_cast<std::size_t>(to_s * 1e4) && k < r.size();
+       ++k, ++n) {
     const double e = std::ldexp(static_cast<double>(r[k].record.e.raw), -24);
     sum += e * e;
   }
@@ -52,9 +53,11 @@ TEST(FrictionLearning, StepsOnTheNominalDriveEndWithinTenNanometres) {
     o.settle_band = 0.02;
     const loop::Metrics m = loop::compute_metrics(r, o);
     const std::string name(params::scenario_info(scenario).name);
-    std::printf("%s: static offset %.1f nm mean, %.1f nm worst; overshoot %.2f%% mean; 2%% settling %.2f ms mean, %d of %d not settled\n",
-                name.c_str(), 1e3 * m.static_offset_um_mean, 1e3 * m.static_offset_um_worst, m.overshoot_pct_mean, m.settling_ms_mean,
-                m.steps_not_settled, m.steps);
+    std::printf(
+        "%s: static offset %.1f nm mean, %.1f nm worst; overshoot %.2f%% mean; 2%% settling %.2f ms mean, %d of %d not "
+        "settled\n",
+        name.c_str(), 1e3 * m.static_offset_um_mean, 1e3 * m.static_offset_um_worst, m.overshoot_pct_mean,
+        m.settling_ms_mean, m.steps_not_settled, m.steps);
     ASSERT_EQ(m.steps, 100) << name;
     EXPECT_LE(m.static_offset_um_worst, 0.010) << name;
     // Before the integral action (the law of 33b8eb2): 39 / 75 nm mean.
@@ -69,8 +72,8 @@ TEST(FrictionLearning, FrictionDoubledMidRunIsTrackedWithinHalfASecond) {
   const auto r = run(plant, params::Scenario::sine200, 2.5);
   const auto c_at = [&](double t) { return r[static_cast<std::size_t>(t * 1e4)].c_hat; };
   const double before = rms_error_um(r, 0.5, 1.0), after = rms_error_um(r, 1.5, 2.5);
-  std::printf("RMS error %.4f um before, %.4f um 0.5-1.5 s after; c_hat %.2f mV at 1 s, %.2f at 1.5 s, %.2f at 2.5 s\n", before, after,
-              1e3 * c_at(0.999), 1e3 * c_at(1.5), 1e3 * c_at(2.499));
+  std::printf("RMS error %.4f um before, %.4f um 0.5-1.5 s after; c_hat %.2f mV at 1 s, %.2f at 1.5 s, %.2f at 2.5 s\n",
+              before, after, 1e3 * c_at(0.999), 1e3 * c_at(1.5), 1e3 * c_at(2.499));
   // The error back within its former band 0.5 s after the change (at most 15 % above it) ...
   EXPECT_LE(after, 1.15 * before);
   // ... and the learned Coulomb level at the new one: up by more than half, and within 15 % of
@@ -93,15 +96,21 @@ void expect_bounded(const std::vector<loop::FirmwareSample>& r, const sim::Plant
   };
   const auto check = [&](const char* what, auto get, double floor, double bound) {
     const double first = peak(get, 0, half), second = peak(get, half, r.size());
-    EXPECT_LE(second, 1.25 * first + floor) << name << ": " << what << " drifts (" << first << " then " << second << ")";
+    EXPECT_LE(second, 1.25 * first + floor)
+        << name << ": " << what << " drifts (" << first << " then " << second << ")";
     EXPECT_LE(second, bound) << name << ": " << what;
   };
-  check("c_hat", [](const loop::FirmwareSample& f) { return f.c_hat; }, 1e-3, 3 * fs_max_V);
-  check("theta_hat", [](const loop::FirmwareSample& f) { return f.theta_hat; }, 1e-3, 3 * fs_max_V);
-  check("m_hat", [](const loop::FirmwareSample& f) { return f.m_hat; }, 1e-9, 5 * p.mass_V_s2_per_um());
+  check(
+      "c_hat", [](const loop::FirmwareSample& f) { return f.c_hat; }, 1e-3, 3 * fs_max_V);
+  check(
+      "theta_hat", [](const loop::FirmwareSample& f) { return f.theta_hat; }, 1e-3, 3 * fs_max_V);
+  check(
+      "m_hat", [](const loop::FirmwareSample& f) { return f.m_hat; }, 1e-9, 5 * p.mass_V_s2_per_um());
   // sigma^ leaks at 0.1 /s: still converging over a few s (its floor covers that), bounded far below its Q range.
-  check("sigma_hat", [](const loop::FirmwareSample& f) { return f.sigma_hat; }, 5e-6, 1e-4);
-  check("|W_hat|", [](const loop::FirmwareSample& f) { return f.w_hat_norm; }, 1e-3, 0.05);
+  check(
+      "sigma_hat", [](const loop::FirmwareSample& f) { return f.sigma_hat; }, 5e-6, 1e-4);
+  check(
+      "|W_hat|", [](const loop::FirmwareSample& f) { return f.w_hat_norm; }, 1e-3, 0.05);
 }
 
 // Drive variants of the benchmark's family (friction 0-3x, sigma0 +-30 %, Stribeck velocity
@@ -111,9 +120,9 @@ TEST(FrictionLearning, EstimatesStayBoundedOnDriveVariants) {
     const char* name;
     double friction, sigma0, dxs, mass;
   };
-  const Variant variants[] = {{"friction 0", 0, 1, 1, 1},      {"friction 3x", 3, 1, 1, 1},   {"sigma0 0.7", 1, 0.7, 1, 1},
-                              {"sigma0 1.3", 1, 1.3, 1, 1},    {"dxs 1/3", 1, 1, 1.0 / 3, 1}, {"dxs 3", 1, 1, 3, 1},
-                              {"mass 0.8", 1, 1, 1, 0.8},      {"mass 1.2", 1, 1, 1, 1.2}};
+  const Variant variants[] = {{"friction 0", 0, 1, 1, 1},   {"friction 3x", 3, 1, 1, 1},   {"sigma0 0.7", 1, 0.7, 1, 1},
+                              {"sigma0 1.3", 1, 1.3, 1, 1}, {"dxs 1/3", 1, 1, 1.0 / 3, 1}, {"dxs 3", 1, 1, 3, 1},
+                              {"mass 0.8", 1, 1, 1, 0.8},   {"mass 1.2", 1, 1, 1, 1.2}};
   for (const Variant& v : variants) {
     sim::PlantParams p = nominal_drive();
     p.friction.enabled = v.friction > 0;
@@ -125,7 +134,8 @@ TEST(FrictionLearning, EstimatesStayBoundedOnDriveVariants) {
     p.friction.dxs_um_s *= v.dxs;
     p.rigid.inverse_mass_um_per_V_s2 /= v.mass;
     for (const auto scenario : {params::Scenario::sine200, params::Scenario::step5})
-      expect_bounded(run(p, scenario, 6.0), p, std::string(v.name) + ", " + std::string(params::scenario_info(scenario).name));
+      expect_bounded(run(p, scenario, 6.0), p,
+                     std::string(v.name) + ", " + std::string(params::scenario_info(scenario).name));
   }
 }
 
@@ -135,18 +145,27 @@ TEST(FrictionLearning, EstimatesStayBoundedOnDriveVariants) {
 TEST(FrictionLearning, EstimatesStayBoundedOnThePopulationsCornerDrives) {
   const auto population = sim::drive_population(1, 100);
   std::vector<sim::DriveVariant> by_friction = population;
-  std::sort(by_friction.begin(), by_friction.end(), [](const auto& a, const auto& b) { return a.friction > b.friction; });
-  const auto by = [&](auto key) { return *std::min_element(population.begin(), population.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); }); };
-  std::vector<sim::DriveVariant> corners = {by_friction[0], by_friction[1], by_friction[2], by_friction.back(),
-                                            by([](const auto& d) { return d.mass; }), by([](const auto& d) { return -d.mass; }),
-                                            by([](const auto& d) { return d.stribeck; }), by([](const auto& d) { return -d.stribeck; })};
+  std::sort(by_friction.begin(), by_friction.end(),
+            [](const auto& a, const auto& b) { return a.friction > b.friction; });
+  const auto by = [&](auto key) {
+    return *std::min_element(population.begin(), population.end(),
+                             [&](const auto& a, const auto& b) { return key(a) < key(b); });
+  };
+  std::vector<sim::DriveVariant> corners = {by_friction[0],
+                                            by_friction[1],
+                                            by_friction[2],
+                                            by_friction.back(),
+                                            by([](const auto& d) { return d.mass; }),
+                                            by([](const auto& d) { return -d.mass; }),
+                                            by([](const auto& d) { return d.stribeck; }),
+                                            by([](const auto& d) { return -d.stribeck; })};
   ASSERT_GT(by_friction[0].friction, 2.9);  // the family's extreme is in the set
   for (const sim::DriveVariant& d : corners) {
     const sim::PlantParams p = sim::make_drive(nominal_drive(), d);
     for (const auto scenario : {params::Scenario::sine200, params::Scenario::step5}) {
       char name[160];
-      std::snprintf(name, sizeof name, "population drive %d (friction %.2f, mass %.2f, dxs %.2f), %s", d.index, d.friction, d.mass,
-                    d.stribeck, std::string(params::scenario_info(scenario).name).c_str());
+      std::snprintf(name, sizeof name, "population drive %d (friction %.2f, mass %.2f, dxs %.2f), %s", d.index,
+                    d.friction, d.mass, d.stribeck, std::string(params::scenario_info(scenario).name).c_str());
       expect_bounded(run(p, scenario, 4.0), p, name);
     }
   }

@@ -19,7 +19,8 @@ TEST(LinearModel, RealizationMatchesTransferFunctions) {
   for (double f : {10.0, 300.0, 5500.0, 6500.0, 7860.0, 15000.0, 20000.0}) {
     const std::complex<double> s(0.0, 2 * std::numbers::pi * f);
     const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(10, 10) - model.A.cast<std::complex<double>>();
-    const std::complex<double> h = (model.C.cast<std::complex<double>>() * M.fullPivLu().solve(model.B.cast<std::complex<double>>()))(0);
+    const std::complex<double> h =
+        (model.C.cast<std::complex<double>>() * M.fullPivLu().solve(model.B.cast<std::complex<double>>()))(0);
     const std::complex<double> expected = identified_response(p, f);
     EXPECT_NEAR(std::abs(h / expected - 1.0), 0.0, 1e-9) << f << " Hz";
   }

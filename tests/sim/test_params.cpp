@@ -25,7 +25,8 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 
 // Loads the hdd preset with one edit; returns the error message ("" if it loaded).
 std::string load_error(const std::string& name, const std::string& from, const std::string& to) {
-  const std::string text = replace_once(test::read_text(std::filesystem::path(HDDSERVO_PRESET_SOURCE_DIR) / "hdd.toml"), from, to);
+  const std::string text =
+      replace_once(test::read_text(std::filesystem::path(HDDSERVO_PRESET_SOURCE_DIR) / "hdd.toml"), from, to);
   const auto path = test::write_temp(name + ".toml", text);
   try {
     load_plant_file(path);
@@ -49,7 +50,7 @@ TEST(PlantFile, CompiledInPresetsAreTheFilesAndEveryPlantArgumentTakesThem) {
     EXPECT_EQ(embedded.friction.sigma0_V_per_um, file.friction.sigma0_V_per_um);
     EXPECT_EQ(embedded.modes.modes.size(), file.modes.modes.size());
     EXPECT_EQ(embedded.sensor.noise_seed, file.sensor.noise_seed);
-    EXPECT_EQ(load_plant(name).name, name);                                       // a preset name
+    EXPECT_EQ(load_plant(name).name, name);  // a preset name
     EXPECT_EQ(load_plant((dir / (name + ".toml")).string()).source, (dir / (name + ".toml")).string());  // a file
   }
   EXPECT_TRUE(names_a_file("./hdd"));
@@ -59,7 +60,9 @@ TEST(PlantFile, CompiledInPresetsAreTheFilesAndEveryPlantArgumentTakesThem) {
     load_plant("hd");
     ADD_FAILURE() << "an unknown preset loaded";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "plant 'hd' is neither a preset (classic, hdd) nor a plant file (a path with '/' or a name ending in .toml)");
+    EXPECT_STREQ(
+        e.what(),
+        "plant 'hd' is neither a preset (classic, hdd) nor a plant file (a path with '/' or a name ending in .toml)");
   }
   EXPECT_THROW(load_preset("nope"), std::runtime_error);
 }
@@ -74,7 +77,8 @@ TEST(PlantFile, PresetsLoadWithTheDocumentedValues) {
   EXPECT_DOUBLE_EQ(hdd.modes.modes[0].numerator[1], 678.3);
   EXPECT_DOUBLE_EQ(hdd.modes.modes[3].denominator[2], 8.383e9);
   // The presliding corner sqrt(sigma0/m)/(2 pi) is about 200 Hz (DESIGN.md).
-  const double corner_Hz = std::sqrt(hdd.friction.sigma0_V_per_um * hdd.rigid.inverse_mass_um_per_V_s2) / (2 * std::numbers::pi);
+  const double corner_Hz =
+      std::sqrt(hdd.friction.sigma0_V_per_um * hdd.rigid.inverse_mass_um_per_V_s2) / (2 * std::numbers::pi);
   EXPECT_NEAR(corner_Hz, 200.0, 5.0);
   EXPECT_DOUBLE_EQ(hdd.runout.spindle_rpm, 7200.0);
 
@@ -112,7 +116,8 @@ TEST(PlantFile, NegativeSigmaIsRefused) {
 }
 
 TEST(PlantFile, NonPositiveMassIsRefused) {
-  EXPECT_NE(load_error("zero_inverse_m", "inverse_m = 4.0968e7", "inverse_m = 0.0").find("rigid_body.inverse_m"), std::string::npos);
+  EXPECT_NE(load_error("zero_inverse_m", "inverse_m = 4.0968e7", "inverse_m = 0.0").find("rigid_body.inverse_m"),
+            std::string::npos);
   EXPECT_NE(load_error("negative_m", "inverse_m = 4.0968e7", "m = -1.0").find("rigid_body.m"), std::string::npos);
 }
 
@@ -125,7 +130,8 @@ TEST(PlantFile, NonFiniteNumbersAreRefused) {
 }
 
 TEST(PlantFile, WrongTypeAndUnstableModeAreRefused) {
-  EXPECT_NE(load_error("string_number", "sigma0 = 0.039", "sigma0 = \"0.039\"").find("must be a number"), std::string::npos);
+  EXPECT_NE(load_error("string_number", "sigma0 = 0.039", "sigma0 = \"0.039\"").find("must be a number"),
+            std::string::npos);
   EXPECT_NE(load_error("unstable_mode", "denominator = [1.0, 2053.0, 1.184e9]", "denominator = [1.0, -2053.0, 1.184e9]")
                 .find("modes.mode[0]"),
             std::string::npos);

@@ -65,7 +65,8 @@ TEST(Plant, LargeForceSlidesAgainstCoulombFriction) {
   EXPECT_NEAR(plant.friction_V(), p.friction.fc_V + p.friction.sigma2_V_s_per_um * v0, 1e-4);
   plant.advance(u);
   const double v1 = plant.velocity_um_s();
-  const double expected_accel = (u - p.friction.fc_V - p.friction.sigma2_V_s_per_um * 0.5 * (v0 + v1)) * p.rigid.inverse_mass_um_per_V_s2;
+  const double expected_accel =
+      (u - p.friction.fc_V - p.friction.sigma2_V_s_per_um * 0.5 * (v0 + v1)) * p.rigid.inverse_mass_um_per_V_s2;
   EXPECT_NEAR((v1 - v0) / 1e-4 / expected_accel, 1.0, 1e-3);
 }
 

@@ -104,7 +104,8 @@ TEST(Population, FactorsApplyToTheirParameters) {
     const auto& b = p.modes.modes[m];
     const double f = v.mode_frequency[m];
     // Natural frequency sqrt(den2/den0) times f; damping ratio den1 / (2 sqrt(den0 den2)) and DC gain num2/den2 kept.
-    EXPECT_NEAR(std::sqrt(b.denominator[2] / b.denominator[0]), f * std::sqrt(a.denominator[2] / a.denominator[0]), 1e-6);
+    EXPECT_NEAR(std::sqrt(b.denominator[2] / b.denominator[0]), f * std::sqrt(a.denominator[2] / a.denominator[0]),
+                1e-6);
     EXPECT_NEAR(b.denominator[1] / std::sqrt(b.denominator[2]), a.denominator[1] / std::sqrt(a.denominator[2]), 1e-9);
     EXPECT_NEAR(b.numerator[2] / b.denominator[2], a.numerator[2] / a.denominator[2], 1e-12);
   }

@@ -7,9 +7,9 @@ namespace bl = hddservo::busload;
 
 TEST(BusLoadBits, ClassicWorstCase) {
   // 11-bit: 47 + 8n + floor((34 + 8n - 1) / 4)
-  EXPECT_EQ(bl::classic_frame_bits(0, false), 47 + 8);   // floor(33/4) = 8
-  EXPECT_EQ(bl::classic_frame_bits(1, false), 55 + 10);  // floor(41/4) = 10
-  EXPECT_EQ(bl::classic_frame_bits(8, false), 111 + 24); // floor(97/4) = 24 -> 135
+  EXPECT_EQ(bl::classic_frame_bits(0, false), 47 + 8);    // floor(33/4) = 8
+  EXPECT_EQ(bl::classic_frame_bits(1, false), 55 + 10);   // floor(41/4) = 10
+  EXPECT_EQ(bl::classic_frame_bits(8, false), 111 + 24);  // floor(97/4) = 24 -> 135
   // 29-bit: 67 + 8n + floor((54 + 8n - 1) / 4)
   EXPECT_EQ(bl::classic_frame_bits(0, true), 67 + 13);   // floor(53/4) = 13
   EXPECT_EQ(bl::classic_frame_bits(8, true), 131 + 29);  // floor(117/4) = 29 -> 160

@@ -57,8 +57,7 @@ TEST(CandumpFormat, FdFlagsNibble) {
   // FDF (4) always, BRS (1) when set: what candump prints on kernels >= 6.0.
   EXPECT_EQ(line_of(1'000'000'000, "vcan0", make(0x123, false, true, true, {0xAA, 0xBB})),
             "(0000000001.000000) vcan0 123##5AABB\n");
-  EXPECT_EQ(line_of(1'000'000'000, "vcan0", make(0x123, false, true, false, {})),
-            "(0000000001.000000) vcan0 123##4\n");
+  EXPECT_EQ(line_of(1'000'000'000, "vcan0", make(0x123, false, true, false, {})), "(0000000001.000000) vcan0 123##4\n");
 }
 
 TEST(CandumpFormat, RefusesWhatItCannotWrite) {
@@ -107,9 +106,9 @@ TEST(CandumpParse, ReadsCandumpOutput) {
   EXPECT_EQ(recs[0].timestamp_ns, 1702490000123456000);
   EXPECT_EQ(recs[0].interface, "vcan0");
   EXPECT_EQ(recs[0].frame, make(0x101, false, false, false, {1, 2, 3, 4, 5, 6, 7, 8}));
-  EXPECT_EQ(recs[1].frame, make(0x1F334455, true, true, true,
-                                {0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88, 0x99, 0xAA, 0xBB, 0xCC, 0xDD, 0xEE,
-                                 0xFF, 0x00}));
+  EXPECT_EQ(recs[1].frame,
+            make(0x1F334455, true, true, true,
+                 {0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88, 0x99, 0xAA, 0xBB, 0xCC, 0xDD, 0xEE, 0xFF, 0x00}));
   EXPECT_EQ(recs[1].fd_flags, 5);
   EXPECT_EQ(recs[2].interface, "can1");
   EXPECT_EQ(recs[2].kind, sc::LogFrameKind::remote);
@@ -265,7 +264,8 @@ TEST(CandumpLog, Log2ascAcceptsIt) {
   const auto log_path = temp_path("l2a.log"), asc_path = temp_path("l2a.asc");
   {
     sc::CandumpLog log(log_path.string());
-    EXPECT_TRUE(log.write(1'700'000'000'000'000'000, "vcan0", make(0x101, false, false, false, {1, 2, 3, 4, 5, 6, 7, 8})));
+    EXPECT_TRUE(
+        log.write(1'700'000'000'000'000'000, "vcan0", make(0x101, false, false, false, {1, 2, 3, 4, 5, 6, 7, 8})));
     EXPECT_TRUE(log.write(1'700'000'000'000'100'000, "vcan0", make(0x1ABCDE0, true, false, false, {0xEE})));
     CanFrame fd = make(0x181, false, true, true, {});
     fd.length = 12;

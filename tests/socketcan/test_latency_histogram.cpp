@@ -80,8 +80,8 @@ TEST(LatencyHistogram, MatchesSortedDataWithinOneBin) {
 
 TEST(LatencyHistogram, UnderflowOverflowAndMerge) {
   H a, b;
-  a.record_ns(-5);   // counts as 0
-  a.record_ns(500);  // < 1 us
+  a.record_ns(-5);           // counts as 0
+  a.record_ns(500);          // < 1 us
   b.record_ns(250'000'000);  // >= 100 ms
   b.record(std::chrono::microseconds(20));
   EXPECT_EQ(a.underflow(), 2u);

@@ -72,8 +72,8 @@ TEST(PeriodicTimer, LateWakeUpsAreMissesAndSkipLostDeadlines) {
   EXPECT_EQ(t.tick(), 3u);
   EXPECT_EQ(t.wait_next().count(), 250'000);  // deadline t0 + 4T, woke at t0 + 6.5T
   EXPECT_EQ(t.deadline_misses(), 2u);
-  EXPECT_EQ(t.skipped_periods(), 3u);  // t0 + 5T and t0 + 6T lost
-  EXPECT_EQ(t.tick(), 6u);             // the latest deadline passed
+  EXPECT_EQ(t.skipped_periods(), 3u);           // t0 + 5T and t0 + 6T lost
+  EXPECT_EQ(t.tick(), 6u);                      // the latest deadline passed
   EXPECT_EQ(t.next_deadline_ns(), t0 + 7 * T);  // still on the grid, in the future
   EXPECT_GT(t.next_deadline_ns(), st.now);
   EXPECT_EQ(t.wait_next().count(), 0);
@@ -90,7 +90,7 @@ TEST(PeriodicTimer, StopStartAndImplicitStart) {
   EXPECT_EQ(t.tick(), 1u);
   st.now += 10 * T;  // time passes while stopped
   t.stop();
-  t.start();          // a new grid from now: no misses for the pause
+  t.start();  // a new grid from now: no misses for the pause
   EXPECT_EQ(t.wait_next().count(), 0);
   EXPECT_EQ(t.deadline_misses(), 0u);
   EXPECT_EQ(t.tick(), 1u);

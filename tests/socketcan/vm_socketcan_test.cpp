@@ -135,8 +135,7 @@ TEST(VmCanSocket, ClassicOnlyInterface) {
     sc::CanSocket fd_only("vcan1", require);
     FAIL() << "require_fd accepted MTU 16";
   } catch (const sc::SocketCanError& e) {
-    EXPECT_NE(std::string(e.what()).find("vcan1: SIOCGIFMTU: MTU 16 is not CANFD_MTU"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("vcan1: SIOCGIFMTU: MTU 16 is not CANFD_MTU"), std::string::npos) << e.what();
   }
 }
 
@@ -144,9 +143,10 @@ TEST(VmCanSocket, FiltersPassOnlyWantedIds) {
   sc::CanSocketOptions o;
   o.filters = {CanFilter{0x101, 0x7FF, false}, CanFilter{0x1000000, 0x1FFFFF00, true}};
   sc::CanSocket tx(kIf), rx(kIf, o);
-  const CanFrame frames[] = {frame(0x100, 1), frame(0x101, 1), frame(0x102, 1), frame(0x1000005, 1, true),
-                             frame(0x101, 1, true),  // extended 0x101 must not pass the 11-bit filter
-                             frame(0x2000005, 1, true), frame(0x10000FF, 2, true)};
+  const CanFrame frames[] = {
+      frame(0x100, 1),           frame(0x101, 1),          frame(0x102, 1),
+      frame(0x1000005, 1, true), frame(0x101, 1, true),  // extended 0x101 must not pass the 11-bit filter
+      frame(0x2000005, 1, true), frame(0x10000FF, 2, true)};
   for (const auto& f : frames) ASSERT_EQ(tx.send(f), CanSendStatus::ok);
   std::vector<CanFrame> got;
   CanFrame f;
@@ -213,7 +213,7 @@ TEST(VmCanSocket, InvalidFramesRefusedNotTruncated) {
   EXPECT_EQ(fd_tx.send(frame(0x800, 1)), CanSendStatus::invalid_frame);  // 12-bit id as 11-bit
   EXPECT_EQ(fd_tx.send(frame(0x20000000, 1, true)), CanSendStatus::invalid_frame);
   EXPECT_EQ(fd_tx.send(frame(0x10, 8, false, false, true)), CanSendStatus::invalid_frame);  // BRS on classic
-  EXPECT_EQ(classic_tx.send(frame(0x10, 12, false, true)), CanSendStatus::invalid_frame);  // FD, no FD socket
+  EXPECT_EQ(classic_tx.send(frame(0x10, 12, false, true)), CanSendStatus::invalid_frame);   // FD, no FD socket
   EXPECT_EQ(fd_tx.stats().invalid_frames, 6u);
   EXPECT_EQ(classic_tx.stats().invalid_frames, 1u);
   EXPECT_EQ(fd_tx.counters().tx_frames, 0u);
@@ -402,8 +402,7 @@ TEST(VmCanSocket, MissingInterfaceClearError) {
     FAIL() << "constructed on a missing interface";
   } catch (const sc::SocketCanError& e) {
     EXPECT_EQ(e.code().value(), ENODEV);
-    EXPECT_NE(std::string(e.what()).find("vcan9: SIOCGIFINDEX: No such device - no such interface"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("vcan9: SIOCGIFINDEX: No such device - no such interface"), std::string::npos)
         << e.what();
     std::printf("[ info     ] %s\n", e.what());
   }
@@ -433,10 +432,18 @@ int write_log(const char* path, int n) {
     const std::uint8_t fd_len[] = {0, 3, 8, 12, 20, 48, 64};
     CanFrame f;
     switch (i % 4) {
-      case 0: f = frame(static_cast<std::uint32_t>(0x100 + i % 0x700), static_cast<std::uint8_t>(i % 9)); break;
-      case 1: f = frame(static_cast<std::uint32_t>(0x1000000 + i), static_cast<std::uint8_t>(i % 9), true); break;
-      case 2: f = frame(static_cast<std::uint32_t>(0x200 + i % 0x500), fd_len[i % 7], false, true, i % 8 == 2); break;
-      default: f = frame(static_cast<std::uint32_t>(0x1F000000 + i), fd_len[i % 7], true, true, true); break;
+      case 0:
+        f = frame(static_cast<std::uint32_t>(0x100 + i % 0x700), static_cast<std::uint8_t>(i % 9));
+        break;
+      case 1:
+        f = frame(static_cast<std::uint32_t>(0x1000000 + i), static_cast<std::uint8_t>(i % 9), true);
+        break;
+      case 2:
+        f = frame(static_cast<std::uint32_t>(0x200 + i % 0x500), fd_len[i % 7], false, true, i % 8 == 2);
+        break;
+      default:
+        f = frame(static_cast<std::uint32_t>(0x1F000000 + i), fd_len[i % 7], true, true, true);
+        break;
     }
     for (std::uint8_t b = 0; b < f.length; ++b) f.data[b] = static_cast<std::uint8_t>(i + b * 31);
     if (!log.write(1'700'000'000'000'000'000 + static_cast<std::int64_t>(i) * 100'000, kIf, f)) {

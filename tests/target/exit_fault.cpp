@@ -60,8 +60,15 @@ int main() {
     }
   }
   if (cmd == "ctor") {
-    out.str("ctor=").dec(constructed.value).str(" data=").hex(data_word).str(" bss=").hex(bss_word)
-        .str(" safe_state=").dec(safe_state_called ? 1 : 0).nl();
+    out.str("ctor=")
+        .dec(constructed.value)
+        .str(" data=")
+        .hex(data_word)
+        .str(" bss=")
+        .hex(bss_word)
+        .str(" safe_state=")
+        .dec(safe_state_called ? 1 : 0)
+        .nl();
     return (constructed.value == 42 && data_word == 0x12345678u && bss_word == 0 && !safe_state_called) ? 0 : 1;
   }
   out.str("unknown command").nl();

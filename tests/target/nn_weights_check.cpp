@@ -22,18 +22,26 @@ using target_test::next;
 
 std::int32_t weight() {
   switch (below(6)) {
-    case 0: return kWeightMax - static_cast<std::int32_t>(below(1u << 20));  // saturates on most increments
-    case 1: return -(1 << 30) + static_cast<std::int32_t>(below(1u << 20));
-    case 2: return static_cast<std::int32_t>(below(1u << 8)) - 128;           // a few LSB
-    case 3: return 0;
-    default: return static_cast<std::int32_t>(below(1u << 31)) - (1 << 30);
+    case 0:
+      return kWeightMax - static_cast<std::int32_t>(below(1u << 20));  // saturates on most increments
+    case 1:
+      return -(1 << 30) + static_cast<std::int32_t>(below(1u << 20));
+    case 2:
+      return static_cast<std::int32_t>(below(1u << 8)) - 128;  // a few LSB
+    case 3:
+      return 0;
+    default:
+      return static_cast<std::int32_t>(below(1u << 31)) - (1 << 30);
   }
 }
 std::int32_t gaussian() {  // Q14 in [0, 1]
   switch (below(4)) {
-    case 0: return 0;
-    case 1: return 1 << 14;
-    default: return static_cast<std::int32_t>(below((1u << 14) + 1u));
+    case 0:
+      return 0;
+    case 1:
+      return 1 << 14;
+    default:
+      return static_cast<std::int32_t>(below((1u << 14) + 1u));
   }
 }
 
@@ -74,14 +82,32 @@ int main() {
     checksum = checksum * 31u + static_cast<std::uint64_t>(ws_ref);
     if (!same) {
       if (mismatches < 5) {
-        out.str("MISMATCH case ").dec(n).str(" nx=").dec(f.nx).str(" nv=").dec(f.nv).str(" halve=").dec(f.halve)
-            .str(" ws asm=").hex64(static_cast<std::uint64_t>(ws_asm)).str(" ref=").hex64(static_cast<std::uint64_t>(ws_ref)).nl();
+        out.str("MISMATCH case ")
+            .dec(n)
+            .str(" nx=")
+            .dec(f.nx)
+            .str(" nv=")
+            .dec(f.nv)
+            .str(" halve=")
+            .dec(f.halve)
+            .str(" ws asm=")
+            .hex64(static_cast<std::uint64_t>(ws_asm))
+            .str(" ref=")
+            .hex64(static_cast<std::uint64_t>(ws_ref))
+            .nl();
       }
       ++mismatches;
     }
   }
-  out.str("nn_weights cases=").dec(kCases).str(" saturated_weights=").dec(saturated).str(" checksum=")
-      .hex64(checksum).str(" mismatches=").dec(mismatches).nl();
+  out.str("nn_weights cases=")
+      .dec(kCases)
+      .str(" saturated_weights=")
+      .dec(saturated)
+      .str(" checksum=")
+      .hex64(checksum)
+      .str(" mismatches=")
+      .dec(mismatches)
+      .nl();
   // The saturating path must have been exercised for the comparison to mean anything.
   return mismatches == 0 && saturated > 0 ? 0 : 1;
 }

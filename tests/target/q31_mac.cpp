@@ -20,8 +20,7 @@ const std::int32_t* volatile coeffs = q31_vectors::h;
 const std::int32_t* volatile samples = q31_vectors::x;
 }  // namespace
 
-extern "C" __attribute__((noinline)) std::int32_t q31_mac25(const std::int32_t* h,
-                                                            const std::int32_t* x) {
+extern "C" __attribute__((noinline)) std::int32_t q31_mac25(const std::int32_t* h, const std::int32_t* x) {
   std::int64_t acc = 0;
   for (int i = 0; i < q31_vectors::taps; ++i) acc += static_cast<std::int64_t>(h[i]) * x[i];
   acc = (acc + (std::int64_t{1} << 30)) >> 31;
@@ -66,10 +65,22 @@ int main() {
     }
     checksum = (checksum ^ static_cast<std::uint32_t>(y)) * 0x01000193u;
   }
-  out.str("q31_mac25 y[0]=").dec(first).str(" trials=").dec(q31_vectors::trials)
-      .str(" checksum=").hex(checksum).str(" expected=").hex(q31_vectors::expected_checksum)
-      .str(" mismatches=").dec(mismatches).nl();
-  out.str("stack high water ").udec(cortex_m_stack_high_water()).str(" of ")
-      .udec(cortex_m_stack_size()).str(" bytes").nl();
+  out.str("q31_mac25 y[0]=")
+      .dec(first)
+      .str(" trials=")
+      .dec(q31_vectors::trials)
+      .str(" checksum=")
+      .hex(checksum)
+      .str(" expected=")
+      .hex(q31_vectors::expected_checksum)
+      .str(" mismatches=")
+      .dec(mismatches)
+      .nl();
+  out.str("stack high water ")
+      .udec(cortex_m_stack_high_water())
+      .str(" of ")
+      .udec(cortex_m_stack_size())
+      .str(" bytes")
+      .nl();
   return (mismatches == 0 && checksum == q31_vectors::expected_checksum) ? 0 : 1;
 }

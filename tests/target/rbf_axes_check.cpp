@@ -21,20 +21,29 @@ using target_test::next;
 std::int64_t pick_d() {
   const std::int64_t sign = below(2) == 0 ? -1 : 1;
   switch (below(6)) {
-    case 0: return sign * below(1u << 24);  // |d'| < 1
-    case 1: return sign * (std::int64_t{kFlushQ24} - 2 + below(4));
-    case 2: return sign * ((std::int64_t{1} << 27) - 2 + below(4));
-    case 3: return sign * ((std::int64_t{1} << 31) - 2 + below(4));
-    case 4: return sign * below(kFlushQ24);
-    default: return static_cast<std::int64_t>(next()) >> below(64);
+    case 0:
+      return sign * below(1u << 24);  // |d'| < 1
+    case 1:
+      return sign * (std::int64_t{kFlushQ24} - 2 + below(4));
+    case 2:
+      return sign * ((std::int64_t{1} << 27) - 2 + below(4));
+    case 3:
+      return sign * ((std::int64_t{1} << 31) - 2 + below(4));
+    case 4:
+      return sign * below(kFlushQ24);
+    default:
+      return static_cast<std::int64_t>(next()) >> below(64);
   }
 }
 
 std::int32_t coordinate() {
   switch (below(8)) {
-    case 0: return INT32_MAX;
-    case 1: return INT32_MIN;
-    default: return static_cast<std::int32_t>(next() >> 32);
+    case 0:
+      return INT32_MAX;
+    case 1:
+      return INT32_MIN;
+    default:
+      return static_cast<std::int32_t>(next() >> 32);
   }
 }
 
@@ -104,14 +113,34 @@ int main() {
     low_path += (c.axis_x.shift < 32 ? c.nx : 0) + (c.axis_v.shift < 32 ? c.nv : 0);
     if (!same) {
       if (mismatches < 5) {
-        out.str("MISMATCH case ").dec(n).str(" x=").dec(x).str(" v=").dec(v).str(" sx=").dec(c.axis_x.shift)
-            .str(" sv=").dec(c.axis_v.shift).nl();
+        out.str("MISMATCH case ")
+            .dec(n)
+            .str(" x=")
+            .dec(x)
+            .str(" v=")
+            .dec(v)
+            .str(" sx=")
+            .dec(c.axis_x.shift)
+            .str(" sv=")
+            .dec(c.axis_v.shift)
+            .nl();
       }
       ++mismatches;
     }
   }
-  out.str("rbf_axes cases=").dec(kCases).str(" evaluated=").dec(evaluated).str(" flushed=").dec(flushed)
-      .str(" s_below_32=").dec(low_path).str(" checksum=").hex64(checksum).str(" mismatches=").dec(mismatches).nl();
+  out.str("rbf_axes cases=")
+      .dec(kCases)
+      .str(" evaluated=")
+      .dec(evaluated)
+      .str(" flushed=")
+      .dec(flushed)
+      .str(" s_below_32=")
+      .dec(low_path)
+      .str(" checksum=")
+      .hex64(checksum)
+      .str(" mismatches=")
+      .dec(mismatches)
+      .nl();
   // Both outcomes and both shift paths must have been exercised for the comparison to mean anything.
   return mismatches == 0 && evaluated > kCases && flushed > kCases && low_path > kCases ? 0 : 1;
 }

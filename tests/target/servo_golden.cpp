@@ -49,7 +49,8 @@ void telemetry_background() {
   if (cap.state() == protocol::CaptureState::done || arms == 0) {
     const auto trigger = (arms++ % 2 == 0) ? protocol::Trigger::now : protocol::Trigger::step;
     cap.set_level(0);
-    (void)cap.arm(kCaptureSignals, static_cast<std::uint16_t>(cap.capacity(kCaptureSignals)), trigger, protocol::Signal::e);
+    (void)cap.arm(kCaptureSignals, static_cast<std::uint16_t>(cap.capacity(kCaptureSignals)), trigger,
+                  protocol::Signal::e);
   }
 }
 
@@ -191,20 +192,42 @@ int main() {
   }
   sh::close(in);
   sh::close(dst);
-  out.str("stat step n=").udec(samples).str(" ticks_min=").udec(tmin).str(" ticks_max=").udec(tmax)
-      .str(" ticks_sum=").hex64((static_cast<std::uint64_t>(tsum_hi) << 32) | tsum_lo)
-      .str(" argmax=").udec(argmax).nl();
+  out.str("stat step n=")
+      .udec(samples)
+      .str(" ticks_min=")
+      .udec(tmin)
+      .str(" ticks_max=")
+      .udec(tmax)
+      .str(" ticks_sum=")
+      .hex64((static_cast<std::uint64_t>(tsum_hi) << 32) | tsum_lo)
+      .str(" argmax=")
+      .udec(argmax)
+      .nl();
   if (with_telemetry) {
     auto print = [&](const char* name, const Stat& st) {
-      out.str("stat ").str(name).str(" n=").udec(samples).str(" ticks_min=").udec(st.min).str(" ticks_max=").udec(st.max)
-          .str(" ticks_sum=").hex64((static_cast<std::uint64_t>(st.sum_hi) << 32) | st.sum_lo)
-          .str(" argmax=").udec(st.argmax).nl();
+      out.str("stat ")
+          .str(name)
+          .str(" n=")
+          .udec(samples)
+          .str(" ticks_min=")
+          .udec(st.min)
+          .str(" ticks_max=")
+          .udec(st.max)
+          .str(" ticks_sum=")
+          .hex64((static_cast<std::uint64_t>(st.sum_hi) << 32) | st.sum_lo)
+          .str(" argmax=")
+          .udec(st.argmax)
+          .nl();
     };
     print("on_sample", on_sample_stat);
     print("sample", sample_stat);
-    out.str("telemetry frames=").udec(telemetry.telemetry().frames_produced())
-        .str(" overruns=").udec(telemetry.telemetry().overruns())
-        .str(" capture_state=").udec(static_cast<unsigned>(telemetry.capture().state())).nl();
+    out.str("telemetry frames=")
+        .udec(telemetry.telemetry().frames_produced())
+        .str(" overruns=")
+        .udec(telemetry.telemetry().overruns())
+        .str(" capture_state=")
+        .udec(static_cast<unsigned>(telemetry.capture().state()))
+        .nl();
   }
 
   // Steps of this controller that take a parameter commit (the swap is inside step()), timed on
@@ -234,12 +257,30 @@ int main() {
       csum += t;
       ++timed;
     }
-    out.str("stat commit n=").udec(timed).str(" ticks_min=").udec(cmin).str(" ticks_max=").udec(cmax)
-        .str(" ticks_sum=").udec(csum).str(" argmax=").udec(cargmax).nl();
+    out.str("stat commit n=")
+        .udec(timed)
+        .str(" ticks_min=")
+        .udec(cmin)
+        .str(" ticks_max=")
+        .udec(cmax)
+        .str(" ticks_sum=")
+        .udec(csum)
+        .str(" argmax=")
+        .udec(cargmax)
+        .nl();
   }
-  out.str("servo_golden controller=").dec(controller).str(" samples=").udec(samples)
-      .str(" checksum=").hex(checksum).nl();
-  out.str("stack high water ").udec(cortex_m_stack_high_water()).str(" of ")
-      .udec(cortex_m_stack_size()).str(" bytes").nl();
+  out.str("servo_golden controller=")
+      .dec(controller)
+      .str(" samples=")
+      .udec(samples)
+      .str(" checksum=")
+      .hex(checksum)
+      .nl();
+  out.str("stack high water ")
+      .udec(cortex_m_stack_high_water())
+      .str(" of ")
+      .udec(cortex_m_stack_size())
+      .str(" bytes")
+      .nl();
   return 0;
 }

@@ -88,7 +88,7 @@ struct RamBoard {
   using Can = s::Fdcan;
   using Timer = IdleTimer;
   static constexpr std::uint32_t kCaptureWords = 512;  // as the images (stm32_common/board.hpp)
-  static constexpr bool kWriteLockFitted = true;        // as the images (not a bench build)
+  static constexpr bool kWriteLockFitted = true;       // as the images (not a bench build)
   Adc adc;
   Dac dac;
   Can can{{&regs, message_ram, &can_config, s::FdcanTiming{}, true}};
@@ -129,7 +129,7 @@ bool exchange_frame(std::uint32_t id, const std::uint8_t* data, std::uint8_t len
   regs.RXF0S = 1u | (rx_get << f::kRxf0sGetPos);
   for (int pass = 0; pass < 100 && regs.TXBAR == 0u; ++pass) {
     app.service();
-    if (regs.RXF0A == rx_get) regs.RXF0S = 0;  // acknowledged: the FIFO is empty again
+    if (regs.RXF0A == rx_get) regs.RXF0S = 0;                // acknowledged: the FIFO is empty again
     if (regs.TXBAR != 0u && regs.TXBAR != (1u << tx_put)) {  // a status frame: it went out
       tx_put = (tx_put + 1) % f::kTxElements;
       regs.TXFQS = tx_put << f::kTxfqsPutPos;
@@ -142,7 +142,8 @@ bool exchange_frame(std::uint32_t id, const std::uint8_t* data, std::uint8_t len
       answer.fd = false;
       answer.id = (t[0] >> f::kStdIdPos) & 0x7FFu;
       answer.length = static_cast<std::uint8_t>((t[1] >> f::kDlcPos) & 0xFu);
-      if (answer.id == protocol::frame_id(protocol::kHeartbeatBase, 1) || answer.id == protocol::frame_id(protocol::kFaultBase, 1)) {
+      if (answer.id == protocol::frame_id(protocol::kHeartbeatBase, 1) ||
+          answer.id == protocol::frame_id(protocol::kFaultBase, 1)) {
         tx_put = (tx_put + 1) % f::kTxElements;
         regs.TXFQS = tx_put << f::kTxfqsPutPos;
         regs.TXBAR = 0;
@@ -167,7 +168,8 @@ bool exchange(const protocol::ParamRequest& q, protocol::ParamResponse& r, std::
   if (raw_command != 0) data[0] = raw_command;
   hddservo::hal::CanFrame& a = answer_frame;
   if (!exchange_frame(protocol::frame_id(protocol::kParamRequestBase, 1), data, length, a)) return false;
-  return a.id == protocol::frame_id(protocol::kParamResponseBase, 1) && protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none;
+  return a.id == protocol::frame_id(protocol::kParamResponseBase, 1) &&
+         protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none;
 }
 
 // The host's unlock over CAN: CHALLENGE_REQUEST -> CHALLENGE, UNLOCK_RESPONSE -> ACK ok.
@@ -176,17 +178,20 @@ bool unlock_over_can() {
   std::uint8_t q[8] = {};
   const std::uint8_t n = sec::encode(sec::SecurityRequest{sec::SecurityCommand::challenge_request, 1}, q);
   hddservo::hal::CanFrame& a = answer_frame;
-  if (!exchange_frame(protocol::frame_id(sec::kSecurityRequestBase, 1), q, n, a) || a.id != protocol::frame_id(sec::kChallengeBase, 1))
+  if (!exchange_frame(protocol::frame_id(sec::kSecurityRequestBase, 1), q, n, a) ||
+      a.id != protocol::frame_id(sec::kChallengeBase, 1))
     return false;
   sec::Challenge c;
   if (sec::decode_challenge(a.data.data(), a.length, c) != protocol::DecodeError::none) return false;
   const sec::Tag tag = sec::unlock_response(sec::build_time_key(), c, kDeviceId, sec::Purpose::configure);
   std::uint8_t resp[8] = {};
   sec::encode_response(tag, resp);
-  if (!exchange_frame(protocol::frame_id(sec::kUnlockResponseBase, 1), resp, sec::kUnlockResponseLength, a)) return false;
+  if (!exchange_frame(protocol::frame_id(sec::kUnlockResponseBase, 1), resp, sec::kUnlockResponseLength, a))
+    return false;
   sec::SecurityAck ack;
-  return a.id == protocol::frame_id(sec::kSecurityAckBase, 1) && sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none &&
-         ack.status == ParamStatus::ok && ack.detail == sec::UnlockResult::ok;
+  return a.id == protocol::frame_id(sec::kSecurityAckBase, 1) &&
+         sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none && ack.status == ParamStatus::ok &&
+         ack.detail == sec::UnlockResult::ok;
 }
 
 // The background loop for n more samples (heartbeats go out; the sample interrupt preempts it).
@@ -220,7 +225,7 @@ int main() {
   // instruction on mps2-an386, 16.4 on the microbit): 7800 / 12200 instructions per period.
   *kSystRvr = 200000u - 1u;
   *kSystCvr = 0u;
-  *kSystCsr = 7u;           // enable, interrupt, CPU clock
+  *kSystCsr = 7u;  // enable, interrupt, CPU clock
 
   constexpr auto lambda = static_cast<std::uint8_t>(ParamId::nn_lambda);
   protocol::ParamResponse r;
@@ -229,20 +234,25 @@ int main() {
         "GET_INFO");
   const std::uint32_t generation = r.data;
   // Locked (as every image boots): each gated request is refused, the active set unchanged.
-  check(lock_store.mount() && session.begin(lock_store.epochs(), 0) && session.attach_failure_store(lock_store.failures(), 0),
+  check(lock_store.mount() && session.begin(lock_store.epochs(), 0) &&
+            session.attach_failure_store(lock_store.failures(), 0),
         "the write lock's flash store and session");
   app.set_write_lock(&session);
   before_locked = app.loop().params();
   std::uint8_t seq = 100;
-  for (protocol::ParamCommand c : {protocol::ParamCommand::write, protocol::ParamCommand::commit, protocol::ParamCommand::mode,
-                                   protocol::ParamCommand::save, protocol::ParamCommand::rollback, protocol::ParamCommand::defaults}) {
+  for (protocol::ParamCommand c :
+       {protocol::ParamCommand::write, protocol::ParamCommand::commit, protocol::ParamCommand::mode,
+        protocol::ParamCommand::save, protocol::ParamCommand::rollback, protocol::ParamCommand::defaults}) {
     ++seq;
-    check(exchange(request(c, seq, c == protocol::ParamCommand::write ? lambda : 0, 0, c == protocol::ParamCommand::write ? 600 << 16 : 0), r) &&
+    check(exchange(request(c, seq, c == protocol::ParamCommand::write ? lambda : 0, 0,
+                           c == protocol::ParamCommand::write ? 600 << 16 : 0),
+                   r) &&
               r.seq == seq && r.status == ParamStatus::locked,
           "a gated request refused while locked");
   }
   run_samples(20);
-  check(app.loop().params() == before_locked && app.loop().generation() == generation, "the active set unchanged while locked");
+  check(app.loop().params() == before_locked && app.loop().generation() == generation,
+        "the active set unchanged while locked");
   check(unlock_over_can(), "unlock over CAN (challenge, response, ACK ok)");
   run_samples(300);
   check(exchange(request(protocol::ParamCommand::write, 2, lambda, 0, 600 << 16), r) && r.status == ParamStatus::ok,
@@ -266,9 +276,19 @@ int main() {
         "unknown command answered as malformed");
   *kSystCsr = 0u;
   const hddservo::drive::ServiceCounters& c = app.service_counters();
-  out.str("servo_service requests=").udec(c.param_requests).str(" heartbeats=").udec(c.heartbeats)
-      .str(" samples=").udec(app.samples()).str(" generation=").udec(app.loop().generation())
-      .str(" rx_frames=").udec(board.can.counters().rx_frames).str(" failures=").dec(failures).nl();
+  out.str("servo_service requests=")
+      .udec(c.param_requests)
+      .str(" heartbeats=")
+      .udec(c.heartbeats)
+      .str(" samples=")
+      .udec(app.samples())
+      .str(" generation=")
+      .udec(app.loop().generation())
+      .str(" rx_frames=")
+      .udec(board.can.counters().rx_frames)
+      .str(" failures=")
+      .dec(failures)
+      .nl();
   check(c.param_requests == 12 && c.security_requests == 2 && board.can.counters().rx_frames == 14,
         "twelve parameter requests and two security frames taken, each answered");
   check(app.samples() >= 1200 && c.heartbeats >= 2, "the background kept running under the sample interrupt");

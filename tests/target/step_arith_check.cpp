@@ -21,14 +21,22 @@ std::int32_t operand() {
   const std::uint32_t pick = static_cast<std::uint32_t>(next() >> 59);
   const auto r = static_cast<std::int32_t>(next() >> 32);
   switch (pick) {
-    case 0: return INT32_MAX - static_cast<std::int32_t>(pick & 3u);
-    case 1: return INT32_MIN + static_cast<std::int32_t>((next() >> 62));
-    case 2: return 0;
-    default: return r >> (next() >> 59);
+    case 0:
+      return INT32_MAX - static_cast<std::int32_t>(pick & 3u);
+    case 1:
+      return INT32_MIN + static_cast<std::int32_t>((next() >> 62));
+    case 2:
+      return 0;
+    default:
+      return r >> (next() >> 59);
   }
 }
-std::int32_t clamp32_ref(std::int64_t v) { return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(v)); }
-std::int16_t clamp16_ref(std::int64_t v) { return static_cast<std::int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v)); }
+std::int32_t clamp32_ref(std::int64_t v) {
+  return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(v));
+}
+std::int16_t clamp16_ref(std::int64_t v) {
+  return static_cast<std::int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v));
+}
 }  // namespace
 
 int main() {

@@ -35,8 +35,8 @@ struct TwinEstimates {
 
 struct TwinSample {
   double x_um = 0, v_um_s = 0, x_d = 0, dx_d = 0, ddx_d = 0, e = 0, r = 0;
-  double u_V = 0;        // saturated command
-  double dac_counts = 0; // u in DAC counts, unrounded
+  double u_V = 0;         // saturated command
+  double dac_counts = 0;  // u in DAC counts, unrounded
 };
 
 class TwinLoop {
@@ -97,9 +97,14 @@ class TwinLoop {
     s.e = e;
     double u = 0;
     switch (p_.get<ParamId::controller>()) {
-      case 1: u = pid_step(e, de, u_max, T); break;
-      case 2: u = nn_step(s, e, de, u_max, T); break;
-      default: break;
+      case 1:
+        u = pid_step(e, de, u_max, T);
+        break;
+      case 2:
+        u = nn_step(s, e, de, u_max, T);
+        break;
+      default:
+        break;
     }
     s.u_V = u;
     s.dac_counts = u * 32768.0 / param<ParamId::dac_full_scale>(p_);
@@ -162,7 +167,8 @@ class TwinLoop {
     est_.c_hat = std::clamp(est_.c_hat - T * param<ParamId::nn_k_c>(p_) * r * psi, 0.0, u_max);
     const double dx_r = s.dx_d - lambda * e;
     // Only while the reference holds still (reference_still_, from the firmware's quantised dx_d).
-    const double rho = !reference_still_ ? 0.0 : 1.0 - std::min(1.0, std::abs(dx_r) / param<ParamId::nn_theta_gate>(p_));
+    const double rho =
+        !reference_still_ ? 0.0 : 1.0 - std::min(1.0, std::abs(dx_r) / param<ParamId::nn_theta_gate>(p_));
     const double step_theta = T * param<ParamId::nn_k_theta>(p_) * rho * r;
     const bool held = (u_unsat > u_max && step_theta < 0) || (u_unsat < -u_max && step_theta > 0);
     if (!held) est_.theta_hat = std::clamp(est_.theta_hat + step_theta, -u_max, u_max);

@@ -95,7 +95,8 @@ TEST(FixedPoint, RandomizedMulShiftRoundAgainstExact) {
     // Mix full-range and small magnitudes so every branch and the rounding are exercised.
     std::int64_t a = static_cast<std::int64_t>(rng());
     if (n % 3 == 1) a >>= (rng() % 63);
-    const auto b = static_cast<std::int32_t>(n % 5 == 0 ? static_cast<std::int32_t>(rng() % 2048) - 1024 : static_cast<std::int32_t>(rng()));
+    const auto b = static_cast<std::int32_t>(n % 5 == 0 ? static_cast<std::int32_t>(rng() % 2048) - 1024
+                                                        : static_cast<std::int32_t>(rng()));
     const int shift = static_cast<int>(rng() % 95);
     // Ties round toward +inf: floor((a b + 2^(shift-1)) / 2^shift).
     const i128 p = i128{a} * b;
@@ -117,7 +118,7 @@ TEST(FixedPoint, ScaledGainHitsTheValue) {
   ASSERT_TRUE(make_scaled_gain(std::uint64_t{5} << 40, 0, g));  // 5 * 2^40: a left shift
   EXPECT_EQ(g.apply(3), std::int64_t{15} << 40);
   EXPECT_EQ(g.apply(INT64_MAX / 4), INT64_MAX);  // saturates
-  EXPECT_FALSE(make_scaled_gain(1, 200, g));       // far too small to represent
+  EXPECT_FALSE(make_scaled_gain(1, 200, g));     // far too small to represent
   ScaledGain p;
   ScaledGain a, b;
   ASSERT_TRUE(make_scaled_gain(3, 0, a));
@@ -182,11 +183,15 @@ TEST(StepArithmetic, PreparedGainsMatchScaledGainApply) {
     ScaledGain g;
     const int exp2 = static_cast<int>(rng() % 140) - 40;
     if (!make_scaled_gain((rng() >> 33) | 1u, exp2, g)) continue;
-    const auto v32 = static_cast<std::int32_t>(n % 4 == 0 ? static_cast<std::int64_t>(rng() % 65536) - 32768 : static_cast<std::int64_t>(static_cast<std::int32_t>(rng())));
+    const auto v32 =
+        static_cast<std::int32_t>(n % 4 == 0 ? static_cast<std::int64_t>(rng() % 65536) - 32768
+                                             : static_cast<std::int64_t>(static_cast<std::int32_t>(rng())));
     ASSERT_EQ(apply32(g, v32), g.apply(v32)) << g.mantissa << " 2^-" << g.shift << " * " << v32;
-    ASSERT_EQ(apply32_sat16(g, v32), saturate_to_int16(g.apply(v32))) << g.mantissa << " 2^-" << g.shift << " * " << v32;
+    ASSERT_EQ(apply32_sat16(g, v32), saturate_to_int16(g.apply(v32)))
+        << g.mantissa << " 2^-" << g.shift << " * " << v32;
     const auto c16 = static_cast<std::int32_t>(rng() % 65536) - 32768;  // an ADC code
-    ASSERT_EQ(apply_to_product(g, smul_16x32(c16, g.mantissa)), g.apply(c16)) << g.mantissa << " 2^-" << g.shift << " * " << c16;
+    ASSERT_EQ(apply_to_product(g, smul_16x32(c16, g.mantissa)), g.apply(c16))
+        << g.mantissa << " 2^-" << g.shift << " * " << c16;
     const auto u32 = static_cast<std::uint32_t>(rng() % ((std::uint64_t{1} << 31) + 1));  // |r| <= 2^31
     ASSERT_EQ(apply_u32(g, u32), g.apply(u32)) << g.mantissa << " 2^-" << g.shift << " * " << u32;
     std::int64_t v64 = static_cast<std::int64_t>(rng());
@@ -202,8 +207,9 @@ TEST(StepArithmetic, PreparedGainsMatchScaledGainApply) {
 // have assembly forms of add_sat32/sub_sat32: the golden vectors compare those with this build).
 TEST(StepArithmetic, SaturatingHelpersAgainstExact) {
   std::mt19937_64 rng(77);
-  const std::int64_t edges[] = {0, 1, -1, INT32_MAX, INT32_MIN, std::int64_t{INT32_MAX} + 1, std::int64_t{INT32_MIN} - 1,
-                                32767, 32768, -32768, -32769, INT64_MAX, INT64_MIN, std::int64_t{1} << 32, -(std::int64_t{1} << 32)};
+  const std::int64_t edges[] = {
+      0,     1,      -1,     INT32_MAX, INT32_MIN, std::int64_t{INT32_MAX} + 1, std::int64_t{INT32_MIN} - 1, 32767,
+      32768, -32768, -32769, INT64_MAX, INT64_MIN, std::int64_t{1} << 32,       -(std::int64_t{1} << 32)};
   auto check = [](std::int64_t v) {
     ASSERT_EQ(i128{saturate_to_int32(v)}, clamp32(v)) << v;
     const i128 c16 = v > 32767 ? 32767 : (v < -32768 ? -32768 : v);
@@ -244,8 +250,10 @@ TEST(StepArithmetic, VelocityDifferenceMatchesWideForm) {
   const std::int32_t edges[] = {0, 1, -1, lim, lim + 1, -lim, -lim - 1, INT32_MAX, INT32_MIN, 63, 64, -64, -65};
   for (std::int32_t x : edges)
     for (std::int32_t p : edges) ASSERT_EQ(VelocityEstimator::difference_q14(x, p), wide(x, p)) << x << " - " << p;
-  for (std::int32_t d = -lim - 5000; d <= -lim + 5000; ++d) ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
-  for (std::int32_t d = lim - 5000; d <= lim + 5000; ++d) ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
+  for (std::int32_t d = -lim - 5000; d <= -lim + 5000; ++d)
+    ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
+  for (std::int32_t d = lim - 5000; d <= lim + 5000; ++d)
+    ASSERT_EQ(VelocityEstimator::difference_q14(d, 0), wide(d, 0));
   for (int n = 0; n < 2'000'000; ++n) {
     const auto x = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
     const auto p = static_cast<std::int32_t>(rng() >> (32 + rng() % 32));
@@ -261,7 +269,8 @@ TEST(StepArithmetic, SinCosTogetherMatchesSeparate) {
     ASSERT_EQ(sc.sin.raw, sin_turns(phase).raw) << phase;
     ASSERT_EQ(sc.cos.raw, cos_turns(phase).raw) << phase;
   };
-  for (std::uint64_t p = 0; p < (std::uint64_t{1} << 32); p += 1024) check(static_cast<std::uint32_t>(p + (p >> 12) % 1024));
+  for (std::uint64_t p = 0; p < (std::uint64_t{1} << 32); p += 1024)
+    check(static_cast<std::uint32_t>(p + (p >> 12) % 1024));
   for (std::uint32_t q = 0; q < 4; ++q)
     for (std::int32_t d = -2000; d <= 2000; ++d) check((q << 30) + static_cast<std::uint32_t>(d));
 }
@@ -279,7 +288,8 @@ TEST(FixedPoint, BitLengthBySearchMatchesClz) {
     const std::uint32_t p = 1u << b;
     for (const std::uint32_t x : {p - 1, p, p + 1}) EXPECT_EQ(bit_length_by_search(x), by_clz(x)) << x;
   }
-  for (std::uint64_t x = 0; x <= UINT32_MAX; x += 65521) EXPECT_EQ(bit_length_by_search(static_cast<std::uint32_t>(x)), by_clz(static_cast<std::uint32_t>(x)));
+  for (std::uint64_t x = 0; x <= UINT32_MAX; x += 65521)
+    EXPECT_EQ(bit_length_by_search(static_cast<std::uint32_t>(x)), by_clz(static_cast<std::uint32_t>(x)));
   EXPECT_EQ(bit_length_by_search(UINT32_MAX), 32);
 }
 }  // namespace
@@ -315,28 +325,37 @@ static_assert(!std::is_same_v<Q32<16, PerS>, Q32<16, Dim<0, -1, 0, 1>>>);
 // What does not compile: a wrong unit, a target not coarser, a shift beyond the primitive's
 // range, a narrowing before the rounding, adding different units.
 template <class To, class V>
-concept Rounds = requires(V v) { round_to<To>(v); };
+concept Rounds = requires(V v) {
+  round_to<To>(v);
+};
 static_assert(Rounds<Vel, Product<Rate, Pos>>);
 static_assert(!Rounds<Volt, Product<Rate, Pos>>, "um/s does not round into V");
 static_assert(!Rounds<Q32<40, UmS>, Product<Rate, Pos>>, "no shift: not a rounding");
 static_assert(!Rounds<Q32<-30, UmS>, Product<Rate, Pos>>, "a shift of 70: beyond round_shift");
 template <class To, class V>
-concept NarrowsSat = requires(V v) { narrow_sat<To>(v); };
+concept NarrowsSat = requires(V v) {
+  narrow_sat<To>(v);
+};
 static_assert(NarrowsSat<Volt, Acc64<27, V>>);
 static_assert(!NarrowsSat<Volt, Acc64<52, V>>, "round to Q27 first");
 template <class A, class B>
-concept Adds = requires(A a, B b) { a + b; };
+concept Adds = requires(A a, B b) {
+  a + b;
+};
 static_assert(Adds<Acc64<27, V>, Acc64<27, V>>);
 static_assert(!Adds<Acc64<27, V>, Acc64<27, Um>>);
 static_assert(!Adds<Acc64<27, V>, Acc64<28, V>>);
 static_assert(!Adds<Pos, Q32<24>>);
 template <class Q>
-concept HasOne = requires { one<Q>(); };
+concept HasOne = requires {
+  one<Q>();
+};
 static_assert(HasOne<Q32<30>> && !HasOne<Q32<31>>);
 
 // The loop's quantities (control/signals.hpp): the same format is not the same type.
 namespace ctl = hddservo::control;
-static_assert(!std::is_same_v<ctl::Rate_per_s, ctl::Frequency_Hz> && ctl::Rate_per_s::kFracBits == ctl::Frequency_Hz::kFracBits);
+static_assert(!std::is_same_v<ctl::Rate_per_s, ctl::Frequency_Hz> &&
+              ctl::Rate_per_s::kFracBits == ctl::Frequency_Hz::kFracBits);
 static_assert(!std::is_same_v<ctl::Position_um, Arg24> && ctl::Position_um::kFracBits == Arg24::kFracBits);
 static_assert(std::is_same_v<Product<ctl::Gain_V_s_per_um, ctl::Velocity_um_s>, WideOf<Q64<52, ctl::units::V>>>);
 static_assert(std::is_same_v<decltype(mul_hi(ctl::MassHat{}, ctl::Accel_um_s2{})), Acc64<83 + 2 - 32, ctl::units::V>>);
@@ -354,7 +373,9 @@ i128 floor_div(i128 n, int s) {
   return n >= 0 ? n / d : -((-n + d - 1) / d);
 }
 // Any int32, small magnitudes as often as large ones.
-std::int32_t random32(std::mt19937_64& rng) { return static_cast<std::int32_t>(static_cast<std::int64_t>(rng()) >> (32 + rng() % 32)); }
+std::int32_t random32(std::mt19937_64& rng) {
+  return static_cast<std::int32_t>(static_cast<std::int64_t>(rng()) >> (32 + rng() % 32));
+}
 
 TEST(TypedProducts, ProductsAndRoundingAgainstExact) {
   std::mt19937_64 rng(14);
@@ -373,7 +394,8 @@ TEST(TypedProducts, ProductsAndRoundingAgainstExact) {
     ASSERT_EQ(i128{hi.raw}, floor_div(i128{s} * a, 32)) << s << " * " << a;
     ASSERT_EQ(i128{round_to<Volt>(hi).raw}, round_up_ties(i128{s} * a, 70 + 14 - 27)) << s << " * " << a;
     const std::int32_t m = a < 0 ? (a == INT32_MIN ? INT32_MAX : -a) : a;
-    ASSERT_EQ(i128{mul_hi_nonnegative(Acc64<40, V>::from_raw(s), Q32<31>::from_raw(m)).raw}, floor_div(i128{s} * m, 32));
+    ASSERT_EQ(i128{mul_hi_nonnegative(Acc64<40, V>::from_raw(s), Q32<31>::from_raw(m)).raw},
+              floor_div(i128{s} * m, 32));
     ASSERT_EQ(i128{floor_to<Volt>(Q64<59, V>::from_raw(s)).raw}, floor_div(s, 32));
     const Acc64<27, V> w = Acc64<27, V>::from_raw(s);
     ASSERT_EQ(i128{narrow_sat<Volt>(w).raw}, clamp32(s));

@@ -37,7 +37,8 @@ double weight_V(const AdaptiveNnController& nn, std::size_t i) {
 void expect_scale_invariants(const control::AdaptiveNnEstimates& e) {
   ASSERT_GE(e.w_scale, 1u << 31);
   const double exact = std::ldexp(1.0, 61) / e.w_scale;
-  ASSERT_LE(std::abs(e.w_scale_inv - exact), 0.5 + 1e-6) << "1/c is not the nearest LSB: c " << e.w_scale << " g " << e.w_scale_inv << " exact " << exact;
+  ASSERT_LE(std::abs(e.w_scale_inv - exact), 0.5 + 1e-6)
+      << "1/c is not the nearest LSB: c " << e.w_scale << " g " << e.w_scale_inv << " exact " << exact;
 }
 
 // A sample at rest on the reference with |r| = 0: only the leakage acts.
@@ -63,7 +64,8 @@ TEST(NnWeights, LeakageAloneDecaysEveryWeightLikeTheRealLawAndEndsAtExactlyZero)
     // The largest weight follows (1 - a)^k to the rounding of c (2^-31 relative per sample at
     // most) and of V at the halvings (1 LSB = 2^-28 V each).
     const double expected = w0[0] * std::pow(1 - a, k);
-    ASSERT_NEAR(weight_V(nn, 0), expected, k * std::ldexp(w0[0], -31) + halvings * std::ldexp(1.0, -28)) << "sample " << k;
+    ASSERT_NEAR(weight_V(nn, 0), expected, k * std::ldexp(w0[0], -31) + halvings * std::ldexp(1.0, -28))
+        << "sample " << k;
   }
   EXPECT_GE(halvings, 13);  // 2000 a / ln 2 = 14.4
   EXPECT_LE(halvings, 15);
@@ -78,7 +80,8 @@ TEST(NnWeights, LeakageAloneDecaysEveryWeightLikeTheRealLawAndEndsAtExactlyZero)
 TEST(NnWeights, ScaleInverseStaysTheNearestLsbAtTheExtremesOfTheLeakage) {
   // a = 0.99 (several halvings per sample), 0.7 (the paper's printed gamma = 1, sigma_w = 7e3),
   // 0.4999, and a tiny a (8.6e-9).
-  for (auto [gamma, sigma_w] : {std::pair{1.0, 9900.0}, std::pair{1.0, 7000.0}, std::pair{1.0, 4999.0}, std::pair{1e-3, 8.6e-2}}) {
+  for (auto [gamma, sigma_w] :
+       {std::pair{1.0, 9900.0}, std::pair{1.0, 7000.0}, std::pair{1.0, 4999.0}, std::pair{1e-3, 8.6e-2}}) {
     const auto cfg = config_with(gamma, sigma_w);
     ASSERT_NE(cfg.nn.weight_decay, 0u);
     AdaptiveNnController nn;
@@ -100,7 +103,8 @@ TEST(NnWeights, LeakageAboveOneHalfHalvesSeveralTimesPerSampleAndStillFollowsThe
   for (int k = 1; k <= 3; ++k) {
     nn.step(at_rest(), cfg.nn, true);
     expect_scale_invariants(e);
-    EXPECT_NEAR(weight_V(nn, 0), w0 * std::pow(1 - a, k), 1e-6 * w0 * std::pow(1 - a, k) + k * std::ldexp(1.0, -28)) << k;
+    EXPECT_NEAR(weight_V(nn, 0), w0 * std::pow(1 - a, k), 1e-6 * w0 * std::pow(1 - a, k) + k * std::ldexp(1.0, -28))
+        << k;
   }
   for (int k = 0; k < 10; ++k) nn.step(at_rest(), cfg.nn, true);
   EXPECT_EQ(e.w_scaled[0], 0);  // 2 V (0.01)^13 is far below one LSB
@@ -108,8 +112,8 @@ TEST(NnWeights, LeakageAboveOneHalfHalvesSeveralTimesPerSampleAndStillFollowsThe
 
 TEST(NnWeights, LeakageOfOneOrMorePerSampleIsRejectedAtCommit) {
   auto set = params::default_params();
-  set.set<ParamId::nn_gamma>(1 << 24);         // gamma = 1
-  set.set<ParamId::nn_sigma_w>(10000 << 8);    // a = 1e-4 * 1 * 1e4 = 1: no contraction
+  set.set<ParamId::nn_gamma>(1 << 24);       // gamma = 1
+  set.set<ParamId::nn_sigma_w>(10000 << 8);  // a = 1e-4 * 1 * 1e4 = 1: no contraction
   app::LoopConfig cfg;
   const params::SetCheck check = app::derive_loop_config(set, cfg);
   EXPECT_EQ(check.status, params::ParamStatus::inconsistent);

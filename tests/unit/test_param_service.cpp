@@ -68,12 +68,14 @@ TEST(ParamService, RefusalsCarryTheRightCodeAndChangeNothing) {
   EXPECT_EQ(service.handle(ParamRequest{ParamCommand::read, 1, 99, 0, 0}, 0).status, ParamStatus::unknown_id);
   // Board scaling only while the controller is off (the default controller is the NN law: running).
   EXPECT_EQ(service.handle(write(id_of(ParamId::dac_full_scale), 2 << 24), 0).status, ParamStatus::wrong_state);
-  EXPECT_EQ(service.handle(simple(ParamCommand::rollback), 0).status, ParamStatus::wrong_state);  // nothing to roll back to
+  EXPECT_EQ(service.handle(simple(ParamCommand::rollback), 0).status,
+            ParamStatus::wrong_state);  // nothing to roll back to
   EXPECT_EQ(service.handle(ParamRequest{ParamCommand::mode, 1, 9, 0, 0}, 0).status, ParamStatus::malformed);
   EXPECT_EQ(loop.params(), active);
   EXPECT_EQ(service.staged(), staged);
   // An inconsistent staged set is refused at commit, naming the parameter; the active set stays.
-  ASSERT_EQ(service.handle(write(id_of(ParamId::rbf_x_max), service.staged().get<ParamId::rbf_x_min>()), 0).status, ParamStatus::ok);
+  ASSERT_EQ(service.handle(write(id_of(ParamId::rbf_x_max), service.staged().get<ParamId::rbf_x_min>()), 0).status,
+            ParamStatus::ok);
   const auto r = service.handle(simple(ParamCommand::commit), 0);
   EXPECT_EQ(r.status, ParamStatus::inconsistent);
   EXPECT_EQ(r.arg, id_of(ParamId::rbf_x_max));
@@ -95,12 +97,18 @@ TEST(ParamService, DescribeGivesTheWholeTable) {
     EXPECT_EQ(static_cast<std::int8_t>((h >> 8) & 0xFF), p.frac_bits);
     std::string name;
     for (std::uint8_t k = 0; k < protocol::kMaxNameChunks; ++k) {
-      const auto c = service.handle(ParamRequest{ParamCommand::describe, 0, i, static_cast<std::uint8_t>(protocol::kDescribeNameChunk + k), 0}, 0).data;
+      const auto c = service
+                         .handle(ParamRequest{ParamCommand::describe, 0, i,
+                                              static_cast<std::uint8_t>(protocol::kDescribeNameChunk + k), 0},
+                                 0)
+                         .data;
       for (int b = 0; b < 4; ++b)
         if (const char ch = static_cast<char>((c >> (8 * b)) & 0xFF)) name += ch;
     }
     EXPECT_EQ(name, p.name);
-    EXPECT_EQ(static_cast<std::int32_t>(service.handle(ParamRequest{ParamCommand::describe, 0, i, protocol::kDescribeMax, 0}, 0).data), p.max_raw);
+    EXPECT_EQ(static_cast<std::int32_t>(
+                  service.handle(ParamRequest{ParamCommand::describe, 0, i, protocol::kDescribeMax, 0}, 0).data),
+              p.max_raw);
   }
   EXPECT_EQ(service.handle(ParamRequest{ParamCommand::describe, 0, info.arg, 0, 0}, 0).status, ParamStatus::unknown_id);
 }
@@ -119,7 +127,8 @@ TEST(ParamService, StateSaysWhetherTheKeyIsTheDevelopmentKey) {
   EXPECT_EQ(service.handle(state, 0).arg & (protocol::kStateWriteLock | protocol::kStateDevelopmentKey),
             protocol::kStateWriteLock | protocol::kStateDevelopmentKey);
   service.set_development_key(false);
-  EXPECT_EQ(service.handle(state, 0).arg & (protocol::kStateWriteLock | protocol::kStateDevelopmentKey), protocol::kStateWriteLock);
+  EXPECT_EQ(service.handle(state, 0).arg & (protocol::kStateWriteLock | protocol::kStateDevelopmentKey),
+            protocol::kStateWriteLock);
 }
 
 TEST(ParamService, UnauthorizedWritesAreRejectedEveryTime) {
@@ -136,8 +145,11 @@ TEST(ParamService, UnauthorizedWritesAreRejectedEveryTime) {
   const auto refused_and_unchanged = [&](std::uint64_t now, const char* why) {
     EXPECT_EQ(service.handle(write(id_of(ParamId::nn_k), 1 << 20), now).status, ParamStatus::locked) << why;
     EXPECT_EQ(service.handle(simple(ParamCommand::commit), now).status, ParamStatus::locked) << why;
-    EXPECT_EQ(service.handle(ParamRequest{ParamCommand::mode, 1, protocol::kModeAdaptation, protocol::kAdaptationFreeze, 0}, now).status,
-              ParamStatus::locked)
+    EXPECT_EQ(
+        service
+            .handle(ParamRequest{ParamCommand::mode, 1, protocol::kModeAdaptation, protocol::kAdaptationFreeze, 0}, now)
+            .status,
+        ParamStatus::locked)
         << why;
     loop.step(0);
     EXPECT_EQ(loop.params(), active) << why;
@@ -146,7 +158,8 @@ TEST(ParamService, UnauthorizedWritesAreRejectedEveryTime) {
   // 1. Still locked.
   refused_and_unchanged(1000, "locked");
   // Reads need no unlock.
-  EXPECT_EQ(service.handle(ParamRequest{ParamCommand::read, 1, id_of(ParamId::nn_k), 0, 0}, 1000).status, ParamStatus::ok);
+  EXPECT_EQ(service.handle(ParamRequest{ParamCommand::read, 1, id_of(ParamId::nn_k), 0, 0}, 1000).status,
+            ParamStatus::ok);
   // 2. A wrong response (one bit flipped).
   auto c = lock.request_challenge(2000);
   ASSERT_EQ(c.result, security::UnlockResult::ok);
@@ -209,7 +222,8 @@ TEST(ParamFrames, DocumentedCansendExamplesDecode) {
   const std::uint8_t kp[8] = {0x11, 0x01, 0x3C, 0xCD, 0xCC, 0xCC, 0x00, 0x00};  // 601#11013CCDCCCC0000
   ParamRequest q;
   ASSERT_EQ(protocol::decode(kp, 8, q), protocol::DecodeError::none);
-  EXPECT_EQ(q, (ParamRequest{ParamCommand::write, 1, id_of(ParamId::pid_kp), 0, static_cast<std::int32_t>(std::lround(0.05 * (1 << 28)))}));
+  EXPECT_EQ(q, (ParamRequest{ParamCommand::write, 1, id_of(ParamId::pid_kp), 0,
+                             static_cast<std::int32_t>(std::lround(0.05 * (1 << 28)))}));
   const std::uint8_t lambda[8] = {0x11, 0x01, 0x14, 0x00, 0x00, 0x58, 0x02, 0x00};  // 601#1101140000580200
   ASSERT_EQ(protocol::decode(lambda, 8, q), protocol::DecodeError::none);
   EXPECT_EQ(q.arg0, id_of(ParamId::nn_lambda));

@@ -80,7 +80,7 @@ TEST(ServoLoopParams, OutOfRangeIsRejectedAndActiveSetUnchanged) {
 TEST(ServoLoopParams, InconsistentSetsNameTheParameter) {
   app::ServoLoop loop;
   {
-    auto set = loop.params();  // leakage T gamma sigma_w >= 1 would not contract
+    auto set = loop.params();               // leakage T gamma sigma_w >= 1 would not contract
     set.set<ParamId::nn_gamma>(100 << 24);  // T gamma sigma_w = 1e-4 * 100 * 7000 = 70
     set.set<ParamId::nn_sigma_w>(7000 << 8);
     const params::SetCheck check = loop.stage(set);

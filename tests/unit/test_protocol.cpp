@@ -47,7 +47,8 @@ struct DbcSignal {
       const int bit = start + b;
       raw |= static_cast<std::uint64_t>((data[bit / 8] >> (bit % 8)) & 1u) << b;
     }
-    if (is_signed && length < 64 && (raw >> (length - 1)) & 1u) return static_cast<std::int64_t>(raw) - (std::int64_t{1} << length);
+    if (is_signed && length < 64 && (raw >> (length - 1)) & 1u)
+      return static_cast<std::int64_t>(raw) - (std::int64_t{1} << length);
     return static_cast<std::int64_t>(raw);
   }
 };
@@ -55,7 +56,7 @@ constexpr int kNotMultiplexed = -1;
 struct DbcMessage {
   std::string name;
   int length = 0;
-  std::string multiplexor;                                // empty: not multiplexed
+  std::string multiplexor;                                  // empty: not multiplexed
   std::map<int, std::map<std::string, DbcSignal>> signals;  // by multiplexor value; kNotMultiplexed: always present
 };
 
@@ -64,7 +65,8 @@ std::map<std::uint32_t, DbcMessage> load_dbc() {
   EXPECT_TRUE(in.good()) << HDDSERVO_DBC_PATH;
   std::map<std::uint32_t, DbcMessage> messages;
   const std::regex bo(R"(^BO_ (\d+) (\w+): (\d+) \w+)");
-  const std::regex sg(R"(^ SG_ (\w+)(?: (M|m\d+))? : (\d+)\|(\d+)@1([+-]) \([0-9.E+-]+,0\))");  // factor: telemetry_frames.hpp
+  const std::regex sg(
+      R"(^ SG_ (\w+)(?: (M|m\d+))? : (\d+)\|(\d+)@1([+-]) \([0-9.E+-]+,0\))");  // factor: telemetry_frames.hpp
   std::string line;
   DbcMessage* current = nullptr;
   std::smatch m;
@@ -123,12 +125,16 @@ std::uint8_t u8(std::mt19937& rng) { return static_cast<std::uint8_t>(rng()); }
 std::vector<Layout> layouts() {
   std::vector<Layout> t;
   t.push_back({"SAMPLE", kSampleBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
-                 const SampleFrame s{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()), static_cast<std::uint8_t>(rng() & 3)};
+                 const SampleFrame s{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()),
+                                     static_cast<std::uint8_t>(rng() & 3)};
                  encode(s, b);
                  SampleFrame back;
                  EXPECT_EQ(decode(b, kSampleLength, back), DecodeError::none);
                  EXPECT_EQ(back, s);
-                 return Values{{"index", s.index}, {"adc_counts", s.adc_counts}, {"over_range", s.flags & 1}, {"last_sample", (s.flags >> 1) & 1}};
+                 return Values{{"index", s.index},
+                               {"adc_counts", s.adc_counts},
+                               {"over_range", s.flags & 1},
+                               {"last_sample", (s.flags >> 1) & 1}};
                }});
   t.push_back({"COMMAND", kCommandBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
                  const CommandFrame c{static_cast<std::uint32_t>(rng()), static_cast<std::int16_t>(rng()),
@@ -145,33 +151,52 @@ std::vector<Layout> layouts() {
                                {"safe_zero", (c.status & kStatusSafeZero) ? 1 : 0},
                                {"generation", c.generation}};
                }});
-  t.push_back({"FAULT", kFaultBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
-                 const FaultFrame f{static_cast<std::uint8_t>(rng() % 4), u8(rng), static_cast<std::uint16_t>(rng()), static_cast<std::uint32_t>(rng())};
-                 encode(f, b);
-                 FaultFrame back;
-                 EXPECT_EQ(decode(b, kFaultLength, back), DecodeError::none);
-                 EXPECT_EQ(back, f);
-                 return Values{{"code", f.code}, {"status", f.flags}, {"missed_samples", f.missed_samples}, {"last_index", f.last_index}};
-               }});
+  t.push_back(
+      {"FAULT", kFaultBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
+         const FaultFrame f{static_cast<std::uint8_t>(rng() % 4), u8(rng), static_cast<std::uint16_t>(rng()),
+                            static_cast<std::uint32_t>(rng())};
+         encode(f, b);
+         FaultFrame back;
+         EXPECT_EQ(decode(b, kFaultLength, back), DecodeError::none);
+         EXPECT_EQ(back, f);
+         return Values{
+             {"code", f.code}, {"status", f.flags}, {"missed_samples", f.missed_samples}, {"last_index", f.last_index}};
+       }});
   t.push_back({"HEARTBEAT", kHeartbeatBase, kNotMultiplexed, [](std::mt19937& rng, std::uint8_t* b) {
-                 const HeartbeatFrame h{static_cast<DriveState>(rng() % 5), static_cast<std::uint8_t>(rng() % 5), static_cast<std::uint16_t>(rng()),
-                                        static_cast<std::uint32_t>(rng())};
+                 const HeartbeatFrame h{static_cast<DriveState>(rng() % 5), static_cast<std::uint8_t>(rng() % 5),
+                                        static_cast<std::uint16_t>(rng()), static_cast<std::uint32_t>(rng())};
                  encode(h, b);
                  HeartbeatFrame back;
                  EXPECT_EQ(decode(b, kHeartbeatLength, back), DecodeError::none);
                  EXPECT_EQ(back, h);
-                 return Values{{"state", static_cast<int>(h.state)}, {"mode", h.mode}, {"faults", h.faults}, {"generation", h.generation}};
+                 return Values{{"state", static_cast<int>(h.state)},
+                               {"mode", h.mode},
+                               {"faults", h.faults},
+                               {"generation", h.generation}};
                }});
 
   // PARAM_REQUEST, one layout per command: signal names are <prefix>_<field>.
-  struct Req { ParamCommand c; const char* prefix; const char* arg0; const char* arg1; bool value; };
-  for (const Req r : {Req{ParamCommand::get_info, "info", nullptr, nullptr, false}, Req{ParamCommand::describe, "describe", "index", "field", false},
-                      Req{ParamCommand::state, "state", "which", nullptr, false}, Req{ParamCommand::save, "save", nullptr, nullptr, false},
-                      Req{ParamCommand::load, "load", nullptr, nullptr, false}, Req{ParamCommand::defaults, "defaults", nullptr, nullptr, false},
-                      Req{ParamCommand::read, "read", "id", "which", false}, Req{ParamCommand::write, "write", "id", nullptr, true},
-                      Req{ParamCommand::commit, "commit", nullptr, nullptr, false}, Req{ParamCommand::rollback, "rollback", nullptr, nullptr, false},
-                      Req{ParamCommand::discard, "discard", nullptr, nullptr, false}, Req{ParamCommand::mode, "mode", "what", "value", false}}) {
-    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c), [r](std::mt19937& rng, std::uint8_t* b) {
+  struct Req {
+    ParamCommand c;
+    const char* prefix;
+    const char* arg0;
+    const char* arg1;
+    bool value;
+  };
+  for (const Req r :
+       {Req{ParamCommand::get_info, "info", nullptr, nullptr, false},
+        Req{ParamCommand::describe, "describe", "index", "field", false},
+        Req{ParamCommand::state, "state", "which", nullptr, false},
+        Req{ParamCommand::save, "save", nullptr, nullptr, false},
+        Req{ParamCommand::load, "load", nullptr, nullptr, false},
+        Req{ParamCommand::defaults, "defaults", nullptr, nullptr, false},
+        Req{ParamCommand::read, "read", "id", "which", false}, Req{ParamCommand::write, "write", "id", nullptr, true},
+        Req{ParamCommand::commit, "commit", nullptr, nullptr, false},
+        Req{ParamCommand::rollback, "rollback", nullptr, nullptr, false},
+        Req{ParamCommand::discard, "discard", nullptr, nullptr, false},
+        Req{ParamCommand::mode, "mode", "what", "value", false}}) {
+    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c),
+                 [r](std::mt19937& rng, std::uint8_t* b) {
                    ParamRequest q{r.c, u8(rng), r.arg0 ? u8(rng) : std::uint8_t{0}, r.arg1 ? u8(rng) : std::uint8_t{0},
                                   r.value ? static_cast<std::int32_t>(rng()) : 0};
                    if (r.c == ParamCommand::read) q.arg1 &= 1;
@@ -189,53 +214,69 @@ std::vector<Layout> layouts() {
                  }});
   }
   // SECURITY_REQUEST on the same id.
-  for (const auto c : {sec::SecurityCommand::challenge_request, sec::SecurityCommand::lock, sec::SecurityCommand::status}) {
-    t.push_back({"SECURITY_REQUEST", sec::kSecurityRequestBase, static_cast<int>(c), [c](std::mt19937& rng, std::uint8_t* b) {
-                   const sec::SecurityRequest q{c, c == sec::SecurityCommand::challenge_request ? u8(rng) : std::uint8_t{0}};
-                   const std::uint8_t length = sec::encode(q, b);
-                   EXPECT_EQ(length, kParamFrameLength) << "the DBC's length: a strict decoder refuses a shorter frame";
-                   sec::SecurityRequest back;
-                   EXPECT_EQ(sec::decode(b, length, back), DecodeError::none);
-                   EXPECT_EQ(back, q);
-                   Values v{{"command", static_cast<int>(c)}};
-                   if (c == sec::SecurityCommand::challenge_request) v["challenge_purpose"] = q.purpose;
-                   if (c == sec::SecurityCommand::lock) v["lock_reserved"] = 0;      // the zero padding, declared so that
-                   if (c == sec::SecurityCommand::status) v["status_reserved"] = 0;  // the DBC knows the multiplexor value
-                   return v;
-                 }});
+  for (const auto c :
+       {sec::SecurityCommand::challenge_request, sec::SecurityCommand::lock, sec::SecurityCommand::status}) {
+    t.push_back(
+        {"SECURITY_REQUEST", sec::kSecurityRequestBase, static_cast<int>(c), [c](std::mt19937& rng, std::uint8_t* b) {
+           const sec::SecurityRequest q{c, c == sec::SecurityCommand::challenge_request ? u8(rng) : std::uint8_t{0}};
+           const std::uint8_t length = sec::encode(q, b);
+           EXPECT_EQ(length, kParamFrameLength) << "the DBC's length: a strict decoder refuses a shorter frame";
+           sec::SecurityRequest back;
+           EXPECT_EQ(sec::decode(b, length, back), DecodeError::none);
+           EXPECT_EQ(back, q);
+           Values v{{"command", static_cast<int>(c)}};
+           if (c == sec::SecurityCommand::challenge_request) v["challenge_purpose"] = q.purpose;
+           if (c == sec::SecurityCommand::lock) v["lock_reserved"] = 0;      // the zero padding, declared so that
+           if (c == sec::SecurityCommand::status) v["status_reserved"] = 0;  // the DBC knows the multiplexor value
+           return v;
+         }});
   }
 
   // PARAM_RESPONSE, one layout per command (and 0x80, the answer to an unknown one).
-  struct Resp { std::uint8_t c; const char* prefix; const char* arg; const char* data; bool signed_data; };
-  for (const Resp r : {Resp{kUnknownCommandResponse, "unknown", nullptr, nullptr, false}, Resp{0x81, "info", "count", "generation", false},
-                       Resp{0x82, "describe", "index", "data", false}, Resp{0x90, "read", "id", "value", true}, Resp{0x91, "write", "id", "value", true},
-                       Resp{0x92, "commit", "bad_id", "generation", false}, Resp{0x93, "rollback", nullptr, "generation", false},
-                       Resp{0x94, "discard", nullptr, "generation", false}, Resp{0xA0, "mode", "what", "value", false},
-                       Resp{0x83, "state", "arg", "data", false}, Resp{0x95, "save", "slot", "generation", false},
-                       Resp{0x96, "load", "result", "generation", false}, Resp{0x97, "defaults", nullptr, "generation", false}}) {
-    t.push_back({std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
-                   const bool unknown = r.c == kUnknownCommandResponse;
-                   const ParamResponse a{r.c, u8(rng), unknown ? ParamStatus::malformed : static_cast<ParamStatus>(rng() % 8),
-                                         r.arg ? u8(rng) : std::uint8_t{0}, r.data ? static_cast<std::uint32_t>(rng()) : 0u};
-                   encode(a, b);
-                   ParamResponse back;
-                   EXPECT_EQ(decode(b, kParamFrameLength, back), DecodeError::none);
-                   EXPECT_EQ(back, a);
-                   const std::string p = r.prefix;
-                   Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
-                   if (r.arg) v[p + "_" + r.arg] = a.arg;
-                   if (r.data) v[p + "_" + r.data] = r.signed_data ? std::int64_t{static_cast<std::int32_t>(a.data)} : std::int64_t{a.data};
-                   return v;
-                 }});
+  struct Resp {
+    std::uint8_t c;
+    const char* prefix;
+    const char* arg;
+    const char* data;
+    bool signed_data;
+  };
+  for (const Resp r :
+       {Resp{kUnknownCommandResponse, "unknown", nullptr, nullptr, false},
+        Resp{0x81, "info", "count", "generation", false}, Resp{0x82, "describe", "index", "data", false},
+        Resp{0x90, "read", "id", "value", true}, Resp{0x91, "write", "id", "value", true},
+        Resp{0x92, "commit", "bad_id", "generation", false}, Resp{0x93, "rollback", nullptr, "generation", false},
+        Resp{0x94, "discard", nullptr, "generation", false}, Resp{0xA0, "mode", "what", "value", false},
+        Resp{0x83, "state", "arg", "data", false}, Resp{0x95, "save", "slot", "generation", false},
+        Resp{0x96, "load", "result", "generation", false}, Resp{0x97, "defaults", nullptr, "generation", false}}) {
+    t.push_back(
+        {std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
+           const bool unknown = r.c == kUnknownCommandResponse;
+           const ParamResponse a{r.c, u8(rng), unknown ? ParamStatus::malformed : static_cast<ParamStatus>(rng() % 8),
+                                 r.arg ? u8(rng) : std::uint8_t{0}, r.data ? static_cast<std::uint32_t>(rng()) : 0u};
+           encode(a, b);
+           ParamResponse back;
+           EXPECT_EQ(decode(b, kParamFrameLength, back), DecodeError::none);
+           EXPECT_EQ(back, a);
+           const std::string p = r.prefix;
+           Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
+           if (r.arg) v[p + "_" + r.arg] = a.arg;
+           if (r.data)
+             v[p + "_" + r.data] =
+                 r.signed_data ? std::int64_t{static_cast<std::int32_t>(a.data)} : std::int64_t{a.data};
+           return v;
+         }});
   }
   // SECURITY_ACK on the same id.
-  for (const auto& [c, p] : std::vector<std::pair<sec::SecurityCommand, std::string>>{{sec::SecurityCommand::challenge_request, "challenge"},
-                                                                                     {sec::SecurityCommand::lock, "lock"},
-                                                                                     {sec::SecurityCommand::status, "status"},
-                                                                                     {sec::SecurityCommand::unlock_result, "unlock"}}) {
-    t.push_back({"SECURITY_ACK " + p, sec::kSecurityAckBase, static_cast<int>(c), [c = c, p = p](std::mt19937& rng, std::uint8_t* b) {
-                   const sec::SecurityAck a{c, static_cast<ParamStatus>(rng() % 8), static_cast<sec::UnlockResult>(rng() % 8), u8(rng),
-                                            static_cast<std::uint16_t>(rng()), static_cast<std::uint16_t>(rng())};
+  for (const auto& [c, p] :
+       std::vector<std::pair<sec::SecurityCommand, std::string>>{{sec::SecurityCommand::challenge_request, "challenge"},
+                                                                 {sec::SecurityCommand::lock, "lock"},
+                                                                 {sec::SecurityCommand::status, "status"},
+                                                                 {sec::SecurityCommand::unlock_result, "unlock"}}) {
+    t.push_back({"SECURITY_ACK " + p, sec::kSecurityAckBase, static_cast<int>(c),
+                 [c = c, p = p](std::mt19937& rng, std::uint8_t* b) {
+                   const sec::SecurityAck a{
+                       c,       static_cast<ParamStatus>(rng() % 8), static_cast<sec::UnlockResult>(rng() % 8),
+                       u8(rng), static_cast<std::uint16_t>(rng()),   static_cast<std::uint16_t>(rng())};
                    sec::encode(a, b);
                    sec::SecurityAck back;
                    EXPECT_EQ(sec::decode(b, sec::kSecurityAckLength, back), DecodeError::none);
@@ -262,27 +303,41 @@ std::vector<Layout> layouts() {
                  EXPECT_EQ(back, c);
                  return Values{{"challenge", le64(c.data())}};
                }});
-  t.push_back({"UNLOCK_RESPONSE", sec::kUnlockResponseBase, kNotMultiplexed, [le64](std::mt19937& rng, std::uint8_t* b) {
-                 sec::Tag tag{};
-                 for (auto& x : tag) x = u8(rng);
-                 sec::encode_response(tag, b);
-                 sec::Tag back{};
-                 EXPECT_EQ(sec::decode_response(b, sec::kUnlockResponseLength, back), DecodeError::none);
-                 EXPECT_EQ(back, tag);
-                 return Values{{"tag", le64(tag.data())}};
-               }});
+  t.push_back(
+      {"UNLOCK_RESPONSE", sec::kUnlockResponseBase, kNotMultiplexed, [le64](std::mt19937& rng, std::uint8_t* b) {
+         sec::Tag tag{};
+         for (auto& x : tag) x = u8(rng);
+         sec::encode_response(tag, b);
+         sec::Tag back{};
+         EXPECT_EQ(sec::decode_response(b, sec::kUnlockResponseLength, back), DecodeError::none);
+         EXPECT_EQ(back, tag);
+         return Values{{"tag", le64(tag.data())}};
+       }});
   // The telemetry commands (0x30-0x3D) on the parameter request / response ids.
-  struct TReq { TelemetryCommand c; const char* prefix; };
-  for (const TReq r : {TReq{TelemetryCommand::stream_start, "stream_start"}, TReq{TelemetryCommand::stream_stop, "stream_stop"},
-                       TReq{TelemetryCommand::capture_arm, "capture_arm"}, TReq{TelemetryCommand::capture_level, "capture_level"},
-                       TReq{TelemetryCommand::capture_status, "capture_status"}, TReq{TelemetryCommand::capture_index, "capture_index"},
-                       TReq{TelemetryCommand::capture_upload, "capture_upload"}, TReq{TelemetryCommand::capture_abort, "capture_abort"}}) {
-    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c), [r](std::mt19937& rng, std::uint8_t* b) {
-                   const bool ab = r.c == TelemetryCommand::stream_start || r.c == TelemetryCommand::capture_arm || r.c == TelemetryCommand::capture_upload;
+  struct TReq {
+    TelemetryCommand c;
+    const char* prefix;
+  };
+  for (const TReq r :
+       {TReq{TelemetryCommand::stream_start, "stream_start"}, TReq{TelemetryCommand::stream_stop, "stream_stop"},
+        TReq{TelemetryCommand::capture_arm, "capture_arm"}, TReq{TelemetryCommand::capture_level, "capture_level"},
+        TReq{TelemetryCommand::capture_status, "capture_status"},
+        TReq{TelemetryCommand::capture_index, "capture_index"},
+        TReq{TelemetryCommand::capture_upload, "capture_upload"},
+        TReq{TelemetryCommand::capture_abort, "capture_abort"}}) {
+    t.push_back({std::string("PARAM_REQUEST ") + r.prefix, kParamRequestBase, static_cast<int>(r.c),
+                 [r](std::mt19937& rng, std::uint8_t* b) {
+                   const bool ab = r.c == TelemetryCommand::stream_start || r.c == TelemetryCommand::capture_arm ||
+                                   r.c == TelemetryCommand::capture_upload;
                    const bool arm = r.c == TelemetryCommand::capture_arm;
-                   const TelemetryRequest q{r.c, u8(rng), ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0}, ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0},
-                                            arm ? u8(rng) : std::uint8_t{0}, arm ? u8(rng) : std::uint8_t{0},
-                                            r.c == TelemetryCommand::capture_level ? static_cast<std::int32_t>(rng()) : 0};
+                   const TelemetryRequest q{
+                       r.c,
+                       u8(rng),
+                       ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0},
+                       ab ? static_cast<std::uint16_t>(rng()) : std::uint16_t{0},
+                       arm ? u8(rng) : std::uint8_t{0},
+                       arm ? u8(rng) : std::uint8_t{0},
+                       r.c == TelemetryCommand::capture_level ? static_cast<std::int32_t>(rng()) : 0};
                    const std::uint8_t length = encode(q, b);
                    EXPECT_EQ(length, kParamFrameLength) << "the DBC's length: a strict decoder refuses a shorter frame";
                    TelemetryRequest back;
@@ -307,42 +362,52 @@ std::vector<Layout> layouts() {
                    return v;
                  }});
   }
-  struct TResp { std::uint8_t c; const char* prefix; const char* arg; const char* data; };
-  for (const TResp r : {TResp{0xB0, "stream_start", "frames_per_group", "generation"}, TResp{0xB1, "stream_stop", nullptr, "frames"},
-                        TResp{0xB8, "capture_arm", "signals", "capacity"}, TResp{0xB9, "capture_level", nullptr, "level"},
-                        TResp{0xBA, "capture_status", "state", "recorded"}, TResp{0xBB, "capture_index", "state", "first_index"},
-                        TResp{0xBC, "capture_upload", "signals", "frames"}, TResp{0xBD, "capture_abort", "state", nullptr}}) {
-    t.push_back({std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
-                   const TelemetryResponse a{r.c, u8(rng), static_cast<ParamStatus>(rng() % 8), r.arg ? u8(rng) : std::uint8_t{0},
-                                             r.data ? static_cast<std::uint32_t>(rng()) : 0u};
-                   encode(a, b);
-                   TelemetryResponse back;
-                   EXPECT_EQ(decode(b, 8, back), DecodeError::none);
-                   EXPECT_EQ(back, a);
-                   const std::string p = r.prefix;
-                   Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
-                   if (r.arg) v[p + "_" + r.arg] = a.arg;
-                   if (r.data) v[p + "_" + r.data] = a.data;
-                   return v;
-                 }});
+  struct TResp {
+    std::uint8_t c;
+    const char* prefix;
+    const char* arg;
+    const char* data;
+  };
+  for (const TResp r :
+       {TResp{0xB0, "stream_start", "frames_per_group", "generation"}, TResp{0xB1, "stream_stop", nullptr, "frames"},
+        TResp{0xB8, "capture_arm", "signals", "capacity"}, TResp{0xB9, "capture_level", nullptr, "level"},
+        TResp{0xBA, "capture_status", "state", "recorded"}, TResp{0xBB, "capture_index", "state", "first_index"},
+        TResp{0xBC, "capture_upload", "signals", "frames"}, TResp{0xBD, "capture_abort", "state", nullptr}}) {
+    t.push_back(
+        {std::string("PARAM_RESPONSE ") + r.prefix, kParamResponseBase, r.c, [r](std::mt19937& rng, std::uint8_t* b) {
+           const TelemetryResponse a{r.c, u8(rng), static_cast<ParamStatus>(rng() % 8),
+                                     r.arg ? u8(rng) : std::uint8_t{0},
+                                     r.data ? static_cast<std::uint32_t>(rng()) : 0u};
+           encode(a, b);
+           TelemetryResponse back;
+           EXPECT_EQ(decode(b, 8, back), DecodeError::none);
+           EXPECT_EQ(back, a);
+           const std::string p = r.prefix;
+           Values v{{"command", r.c}, {p + "_seq", a.seq}, {p + "_status", static_cast<int>(a.status)}};
+           if (r.arg) v[p + "_" + r.arg] = a.arg;
+           if (r.data) v[p + "_" + r.data] = a.data;
+           return v;
+         }});
   }
   // TELEMETRY and CAPTURE: one layout per signal id (the multiplexor), the value raw.
   for (std::uint8_t i = 0; i < kSignalCount; ++i) {
     for (const bool capture : {false, true}) {
       if (capture && !(kCapturableMask & (1u << i))) continue;
-      t.push_back({std::string(capture ? "CAPTURE " : "TELEMETRY ") + std::string(kSignalInfo[i].name), capture ? kCaptureDataBase : kTelemetryBase, i,
-                   [i, capture](std::mt19937& rng, std::uint8_t* b) {
-                     const ValueFrame f{static_cast<std::uint16_t>(rng()), static_cast<Signal>(i), capture ? std::uint8_t{0} : u8(rng),
-                                        static_cast<std::int32_t>(rng())};
-                     encode(f, b);
-                     ValueFrame back;
-                     EXPECT_EQ(decode(b, kTelemetryFrameLength, back), DecodeError::none);
-                     EXPECT_EQ(back, f);
-                     const std::int64_t value = kSignalInfo[i].is_signed ? std::int64_t{f.value} : std::int64_t{static_cast<std::uint32_t>(f.value)};
-                     Values v{{capture ? "sample" : "seq", f.seq}, {"signal_id", i}, {std::string(kSignalInfo[i].name), value}};
-                     if (!capture) v["index_low"] = f.tag;
-                     return v;
-                   }});
+      t.push_back(
+          {std::string(capture ? "CAPTURE " : "TELEMETRY ") + std::string(kSignalInfo[i].name),
+           capture ? kCaptureDataBase : kTelemetryBase, i, [i, capture](std::mt19937& rng, std::uint8_t* b) {
+             const ValueFrame f{static_cast<std::uint16_t>(rng()), static_cast<Signal>(i),
+                                capture ? std::uint8_t{0} : u8(rng), static_cast<std::int32_t>(rng())};
+             encode(f, b);
+             ValueFrame back;
+             EXPECT_EQ(decode(b, kTelemetryFrameLength, back), DecodeError::none);
+             EXPECT_EQ(back, f);
+             const std::int64_t value =
+                 kSignalInfo[i].is_signed ? std::int64_t{f.value} : std::int64_t{static_cast<std::uint32_t>(f.value)};
+             Values v{{capture ? "sample" : "seq", f.seq}, {"signal_id", i}, {std::string(kSignalInfo[i].name), value}};
+             if (!capture) v["index_low"] = f.tag;
+             return v;
+           }});
     }
   }
   return t;
@@ -391,7 +456,8 @@ TEST(Protocol, DbcSignalLayoutsMatchTheCodecsFieldByField) {
     EXPECT_EQ(m.multiplexor.empty(), l.mux == kNotMultiplexed);
     muxes_in_table[l.base].insert(l.mux);
     // The signals of this layout: the plain ones plus those of its multiplexor value.
-    std::map<std::string, DbcSignal> signals = m.signals.count(kNotMultiplexed) ? m.signals.at(kNotMultiplexed) : std::map<std::string, DbcSignal>{};
+    std::map<std::string, DbcSignal> signals =
+        m.signals.count(kNotMultiplexed) ? m.signals.at(kNotMultiplexed) : std::map<std::string, DbcSignal>{};
     if (l.mux != kNotMultiplexed && m.signals.count(l.mux))
       for (const auto& [name, s] : m.signals.at(l.mux)) signals[name] = s;
     for (int n = 0; n < 500; ++n) {
@@ -457,7 +523,8 @@ TEST(Protocol, TelemetryValuesHaveTheirQFormatAndUnitInTheDbc) {
     if (std::regex_search(line, m, bo)) {
       current = static_cast<std::uint32_t>(std::stoul(m[1]));
     } else if (std::regex_search(line, m, muxed)) {
-      msgs[current][m[1]] = MuxSignal{std::stoi(m[2]), std::stoi(m[3]), std::stoi(m[4]), m[5] == "-", std::stod(m[6]), m[7]};
+      msgs[current][m[1]] =
+          MuxSignal{std::stoi(m[2]), std::stoi(m[3]), std::stoi(m[4]), m[5] == "-", std::stod(m[6]), m[7]};
     } else if (std::regex_search(line, m, plain)) {
       msgs[current][m[1]] = MuxSignal{-1, std::stoi(m[3]), std::stoi(m[4]), m[5] == "-", 1.0, ""};
       if (m[2].matched) multiplexor[current] = m[1];

@@ -44,8 +44,8 @@ TEST(RbfAxes, GaussianOfDistanceMatchesSpecificationForEveryDistance) {
     nonzero += got != 0;
   }
   EXPECT_EQ(mismatches, 0u) << "first at a = " << first_bad;
-  EXPECT_GT(nonzero, 1u << 25);    // up to |d'| ~ 2.9 the Gaussian is at least 2^-12: not rounded to 0
-  EXPECT_LE(nonzero, kFlushQ24);   // nothing from the flush threshold on
+  EXPECT_GT(nonzero, 1u << 25);   // up to |d'| ~ 2.9 the Gaussian is at least 2^-12: not rounded to 0
+  EXPECT_LE(nonzero, kFlushQ24);  // nothing from the flush threshold on
   // The flush threshold is exact: kFlushQ24 - 1 still squares to y < 31 in Q24, kFlushQ24 does not.
   EXPECT_LT((std::uint64_t{kFlushQ24 - 1} * (kFlushQ24 - 1) + (1u << 23)) >> 24, std::uint64_t{31} << 24);
   EXPECT_GE((std::uint64_t{kFlushQ24} * kFlushQ24 + (1u << 23)) >> 24, std::uint64_t{31} << 24);
@@ -96,12 +96,18 @@ TEST(RbfAxes, EvaluateMatchesSpecification) {
   const auto pick_d = [&]() -> std::int64_t {
     const std::int64_t sign = (rng() & 1) ? -1 : 1;
     switch (rng() % 6) {
-      case 0: return sign * static_cast<std::int64_t>(rng() % (1u << 24));                    // |d'| < 1
-      case 1: return sign * (std::int64_t{kFlushQ24} - 2 + static_cast<std::int64_t>(rng() % 4));
-      case 2: return sign * ((std::int64_t{1} << 27) - 2 + static_cast<std::int64_t>(rng() % 4));
-      case 3: return sign * ((std::int64_t{1} << 31) - 2 + static_cast<std::int64_t>(rng() % 4));
-      case 4: return sign * static_cast<std::int64_t>(rng() % kFlushQ24);
-      default: return static_cast<std::int64_t>(rng()) >> (rng() % 64);
+      case 0:
+        return sign * static_cast<std::int64_t>(rng() % (1u << 24));  // |d'| < 1
+      case 1:
+        return sign * (std::int64_t{kFlushQ24} - 2 + static_cast<std::int64_t>(rng() % 4));
+      case 2:
+        return sign * ((std::int64_t{1} << 27) - 2 + static_cast<std::int64_t>(rng() % 4));
+      case 3:
+        return sign * ((std::int64_t{1} << 31) - 2 + static_cast<std::int64_t>(rng() % 4));
+      case 4:
+        return sign * static_cast<std::int64_t>(rng() % kFlushQ24);
+      default:
+        return static_cast<std::int64_t>(rng()) >> (rng() % 64);
     }
   };
   std::uint64_t cases = 0, nonzero = 0, mismatches = 0;

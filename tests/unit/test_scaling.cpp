@@ -50,7 +50,8 @@ TEST(Scaling, EverySignalKeepsFourfoldHeadroomInThePaperScenarios) {
           sig.see(std::ldexp(static_cast<double>(est.sigma_hat.raw), -70));
           m.see(std::ldexp(static_cast<double>(est.m_hat.raw), -83));
           phi.see(std::ldexp(static_cast<double>(est.phi_hat.raw), -59));
-          for (std::size_t n = 0; n < est.w_scaled.size(); ++n) w.see(std::ldexp(static_cast<double>(est.w_hat(n).raw), -59));
+          for (std::size_t n = 0; n < est.w_scaled.size(); ++n)
+            w.see(std::ldexp(static_cast<double>(est.w_hat(n).raw), -59));
         } else {
           u.see(std::ldexp(loop.pid().signals().u_unsaturated.raw, -27));
         }
@@ -59,7 +60,8 @@ TEST(Scaling, EverySignalKeepsFourfoldHeadroomInThePaperScenarios) {
       }
       for (const Peak& p : {x, v, xd, dxd, ddxd, e, r, ddxr, u, sig, m, phi, w}) {
         std::printf("%s %-8s %-12s peak %10.4g  range %10.4g  headroom %8.1fx\n", controller == 1 ? "pid" : "nn ",
-                    std::string(scenario.name).c_str(), p.signal, p.peak, p.range, p.peak > 0 ? p.range / p.peak : INFINITY);
+                    std::string(scenario.name).c_str(), p.signal, p.peak, p.range,
+                    p.peak > 0 ? p.range / p.peak : INFINITY);
         EXPECT_LT(p.peak * 4, p.range) << p.signal << " in " << scenario.name;
       }
     }

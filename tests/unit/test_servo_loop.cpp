@@ -20,7 +20,7 @@ void configure(app::ServoLoop& loop, int controller, params::Scenario scenario) 
 TEST(ServoLoop, FullScaleAndOverRangeAdcSaturateNeverWrap) {
   for (int controller : {1, 2}) {
     app::ServoLoop loop;
-  configure(loop, controller, params::Scenario::sine200);
+    configure(loop, controller, params::Scenario::sine200);
     loop.step(0);
     EXPECT_EQ(loop.last().faults, app::kFaultNone);
     // Far above the rail: x saturates at +80 um (8 um/V * 10 V), the command pushes down, hard.

@@ -20,7 +20,9 @@ TEST(Decimal, LiteralsConvertExactly) {
   EXPECT_EQ(decimal_to_raw(4.4e-5_dec, 38), std::llround(std::ldexp(4.4e-5L, 38)));
   EXPECT_EQ(decimal_to_raw(1e-4_dec, 62), std::llround(std::ldexp(1e-4L, 62)));
   // 19 significant digits are kept: 1.5e-19 relative.
-  EXPECT_NEAR(static_cast<double>(decimal_to_raw(3.14159265358979323846_dec, 60) - std::llround(std::ldexp(std::numbers::pi_v<long double>, 60))), 0.0, 2.0);
+  EXPECT_NEAR(static_cast<double>(decimal_to_raw(3.14159265358979323846_dec, 60) -
+                                  std::llround(std::ldexp(std::numbers::pi_v<long double>, 60))),
+              0.0, 2.0);
   EXPECT_EQ(q32_raw(0_dec, 30), 0);
 }
 

@@ -25,9 +25,12 @@ app::TelemetrySample sample(std::uint32_t k, std::int32_t e = 0, std::int32_t x_
 
 TEST(TelemetryCodec, RequestsRoundTripAndOddFramesAreRefused) {
   const TelemetryRequest qs[] = {
-      {TelemetryCommand::stream_start, 3, 0x0412, 20, 0, 0, 0}, {TelemetryCommand::stream_stop, 4, 0, 0, 0, 0, 0},
-      {TelemetryCommand::capture_arm, 5, 0x0012, 4096, 3, 1, 0}, {TelemetryCommand::capture_level, 6, 0, 0, 0, 0, -123456789},
-      {TelemetryCommand::capture_upload, 7, 100, 14, 0, 0, 0},   {TelemetryCommand::capture_abort, 8, 0, 0, 0, 0, 0},
+      {TelemetryCommand::stream_start, 3, 0x0412, 20, 0, 0, 0},
+      {TelemetryCommand::stream_stop, 4, 0, 0, 0, 0, 0},
+      {TelemetryCommand::capture_arm, 5, 0x0012, 4096, 3, 1, 0},
+      {TelemetryCommand::capture_level, 6, 0, 0, 0, 0, -123456789},
+      {TelemetryCommand::capture_upload, 7, 100, 14, 0, 0, 0},
+      {TelemetryCommand::capture_abort, 8, 0, 0, 0, 0, 0},
   };
   for (const auto& q : qs) {
     std::uint8_t b[8];
@@ -141,13 +144,14 @@ TEST(CaptureBuffer, TriggersFireOnTheCrossingSample) {
   };
   // e ramps 0, 10, 20, ... from k = 0, falls back 1000 - 10 (k - 100) after k = 100; x_d steps by 50 at k = 30.
   const auto make = [](std::uint32_t k) {
-    const std::int32_t e = k <= 100 ? static_cast<std::int32_t>(10 * k) : 1000 - 10 * static_cast<std::int32_t>(k - 100);
+    const std::int32_t e =
+        k <= 100 ? static_cast<std::int32_t>(10 * k) : 1000 - 10 * static_cast<std::int32_t>(k - 100);
     return sample(k, e, k >= 30 ? 50 : 0);
   };
   const Case cases[] = {
       {protocol::Trigger::now, Signal::k, 0, 0},
-      {protocol::Trigger::rising, Signal::e, 255, 26},   // 250 < 255 <= 260
-      {protocol::Trigger::falling, Signal::e, 905, 110}, // 910 > 905 >= 900
+      {protocol::Trigger::rising, Signal::e, 255, 26},    // 250 < 255 <= 260
+      {protocol::Trigger::falling, Signal::e, 905, 110},  // 910 > 905 >= 900
       {protocol::Trigger::step, Signal::k, 40, 30},
   };
   for (const auto& c : cases) {
@@ -175,10 +179,12 @@ TEST(CaptureBuffer, LimitsAndStates) {
   cap->on_sample(sample(0));
   EXPECT_EQ(cap->state(), protocol::CaptureState::idle);
   const std::uint16_t three = (1u << 1) | (1u << 2) | (1u << 4);
-  EXPECT_EQ(cap->arm(three, 5462, protocol::Trigger::now, Signal::k), params::ParamStatus::out_of_range);  // 3 x 5462 > 16384
+  EXPECT_EQ(cap->arm(three, 5462, protocol::Trigger::now, Signal::k),
+            params::ParamStatus::out_of_range);  // 3 x 5462 > 16384
   EXPECT_EQ(cap->arm(three, 0, protocol::Trigger::now, Signal::k), params::ParamStatus::out_of_range);
   cap->set_level(0);
-  EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::step, Signal::k), params::ParamStatus::out_of_range);  // would fire at once
+  EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::step, Signal::k),
+            params::ParamStatus::out_of_range);  // would fire at once
   EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::rising, Signal::w_hat_max), params::ParamStatus::unknown_id);
   // A trigger signal id beyond the table (found by the fuzzer: the bit test shifted by 56).
   EXPECT_EQ(cap->arm(three, 10, protocol::Trigger::rising, static_cast<Signal>(56)), params::ParamStatus::unknown_id);

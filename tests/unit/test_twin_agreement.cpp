@@ -27,7 +27,9 @@ using fixed::operator""_dec;
 constexpr double kDacVoltsPerCount = 5.0 / 32768.0;
 
 template <int F, class D>
-double real(fixed::Q64<F, D> q) { return std::ldexp(static_cast<double>(q.raw), -F); }
+double real(fixed::Q64<F, D> q) {
+  return std::ldexp(static_cast<double>(q.raw), -F);
+}
 
 struct Agreement {
   double fraction_within_1lsb = 0;
@@ -67,11 +69,16 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
     if (controller == 2) {
       const auto& e = loop.nn().estimates();
       const auto& w = twin.estimates();
-      fx[0].push_back(real(e.sigma_hat)); tw[0].push_back(w.sigma_hat);
-      fx[1].push_back(real(e.m_hat));     tw[1].push_back(w.m_hat);
-      fx[2].push_back(real(e.phi_hat));   tw[2].push_back(w.phi_hat);
-      fx[3].push_back(real(e.c_hat));     tw[3].push_back(w.c_hat);
-      fx[4].push_back(real(e.theta_hat)); tw[4].push_back(w.theta_hat);
+      fx[0].push_back(real(e.sigma_hat));
+      tw[0].push_back(w.sigma_hat);
+      fx[1].push_back(real(e.m_hat));
+      tw[1].push_back(w.m_hat);
+      fx[2].push_back(real(e.phi_hat));
+      tw[2].push_back(w.phi_hat);
+      fx[3].push_back(real(e.c_hat));
+      tw[3].push_back(w.c_hat);
+      fx[4].push_back(real(e.theta_hat));
+      tw[4].push_back(w.theta_hat);
       for (int n = 0; n < nodes; ++n) {
         fx[kW + n].push_back(real(e.w_hat(static_cast<std::size_t>(n))));
         tw[kW + n].push_back(w.w_hat[static_cast<std::size_t>(n)]);
@@ -95,12 +102,14 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
       double peak = 0;
       for (double v : tw[i]) peak = std::max(peak, std::abs(v));
       double worst = 0;
-      for (int k = settle_from; k < samples; ++k) worst = std::max(worst, std::abs(fx[i][static_cast<std::size_t>(k)] - tw[i][static_cast<std::size_t>(k)]));
+      for (int k = settle_from; k < samples; ++k)
+        worst = std::max(worst, std::abs(fx[i][static_cast<std::size_t>(k)] - tw[i][static_cast<std::size_t>(k)]));
       const double own = peak > 0 ? worst / peak : worst;
       const double rel = i < kW ? own : (w_peak > 0 ? worst / w_peak : worst);
       if (i >= kW) a.worst_weight_own_rel_error = std::max(a.worst_weight_own_rel_error, own);
       if (i >= kW) a.worst_weight_abs_error_V = std::max(a.worst_weight_abs_error_V, worst);
-      if (std::getenv("TWIN_DIAG")) std::printf("  estimate %zu: peak %.3e, worst error %.3e (%.2e of its own peak)\n", i, peak, worst, own);
+      if (std::getenv("TWIN_DIAG"))
+        std::printf("  estimate %zu: peak %.3e, worst error %.3e (%.2e of its own peak)\n", i, peak, worst, own);
       if (rel >= a.worst_estimate_rel_error) {
         a.worst_estimate_rel_error = rel;
         a.worst_estimate = i == 0   ? "sigma_hat"
@@ -132,8 +141,8 @@ TEST_P(TwinAgreement, CommandWithinOneDacLsbAndEstimatesWithinOnePercent) {
               controller, std::string(params::scenario_info(scenario).name).c_str(), 100 * a.fraction_within_1lsb,
               a.worst_estimate.c_str(), a.worst_estimate_rel_error, a.rms_error_um);
   if (controller == 2)
-    std::printf("; W^ worst %.2e of max|W^|, %.2e V, %.2e of its own peak", a.worst_weight_rel_error, a.worst_weight_abs_error_V,
-                a.worst_weight_own_rel_error);
+    std::printf("; W^ worst %.2e of max|W^|, %.2e V, %.2e of its own peak", a.worst_weight_rel_error,
+                a.worst_weight_abs_error_V, a.worst_weight_own_rel_error);
   std::printf("\n");
   EXPECT_GE(a.fraction_within_1lsb, 0.999);
   EXPECT_LE(a.worst_estimate_rel_error, 0.01) << a.worst_estimate;
@@ -142,17 +151,16 @@ TEST_P(TwinAgreement, CommandWithinOneDacLsbAndEstimatesWithinOnePercent) {
   EXPECT_LE(a.worst_weight_rel_error, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllScenarios, TwinAgreement,
-    ::testing::Combine(::testing::Values(1, 2),
-                       ::testing::Values(params::Scenario::sine100, params::Scenario::sine200, params::Scenario::step0_5,
-                                         params::Scenario::step5)),
-    [](const auto& test_info) {
-      std::string name = std::string(std::get<0>(test_info.param) == 1 ? "pid_" : "nn_") +
-                         std::string(params::scenario_info(std::get<1>(test_info.param)).name);
-      std::replace(name.begin(), name.end(), '.', '_');
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(AllScenarios, TwinAgreement,
+                         ::testing::Combine(::testing::Values(1, 2),
+                                            ::testing::Values(params::Scenario::sine100, params::Scenario::sine200,
+                                                              params::Scenario::step0_5, params::Scenario::step5)),
+                         [](const auto& test_info) {
+                           std::string name = std::string(std::get<0>(test_info.param) == 1 ? "pid_" : "nn_") +
+                                              std::string(params::scenario_info(std::get<1>(test_info.param)).name);
+                           std::replace(name.begin(), name.end(), '.', '_');
+                           return name;
+                         });
 
 }  // namespace
 
@@ -166,7 +174,8 @@ double peak_phi_hat(std::int32_t phi_max_raw, double* twin_peak) {
   params::apply_scenario(set, params::Scenario::step5);
   set.set<ParamId::controller>(2);
   set.set<ParamId::nn_phi_max>(phi_max_raw);
-  set.set<ParamId::nn_k_phi>(params::kParamTable[params::kIndex<ParamId::nn_k_phi>].max_raw / 2);  // ~1e-3 V/um (off by default)
+  set.set<ParamId::nn_k_phi>(params::kParamTable[params::kIndex<ParamId::nn_k_phi>].max_raw /
+                             2);  // ~1e-3 V/um (off by default)
   app::ServoLoop loop;
   EXPECT_EQ(loop.stage(set).status, params::ParamStatus::ok);
   twin::TwinLoop twin(set);

@@ -14,12 +14,18 @@ namespace hddservo::hal {
 
 std::string_view to_string(CutModel m) {
   switch (m) {
-    case CutModel::not_started: return "not_started";
-    case CutModel::completed: return "completed";
-    case CutModel::half_low: return "half_low";
-    case CutModel::half_high: return "half_high";
-    case CutModel::partial_bits: return "partial_bits";
-    case CutModel::garbage: return "garbage";
+    case CutModel::not_started:
+      return "not_started";
+    case CutModel::completed:
+      return "completed";
+    case CutModel::half_low:
+      return "half_low";
+    case CutModel::half_high:
+      return "half_high";
+    case CutModel::partial_bits:
+      return "partial_bits";
+    case CutModel::garbage:
+      return "garbage";
   }
   return "?";
 }
@@ -195,7 +201,8 @@ FlashStatus EmulatedFlash::persist(const Undo& undo, std::size_t first_word, std
   }
   erases_ = undo.erases;
   programs_ = undo.programs;
-  if (injected_errno_ == 0) (void)(write_through(first_word * kWordBytes, words * kWordBytes) && sync());  // best effort
+  if (injected_errno_ == 0)
+    (void)(write_through(first_word * kWordBytes, words * kWordBytes) && sync());  // best effort
   last_file_errno_ = err;
   return status == FlashStatus::power_lost ? status : FlashStatus::hardware_error;
 }
@@ -220,9 +227,14 @@ FlashStatus EmulatedFlash::erase(std::uint32_t page) {
   } else {
     switch (model_) {
       case CutModel::not_started:
-      case CutModel::completed: break;
-      case CutModel::half_low: erase_words(0, words / 2); break;
-      case CutModel::half_high: erase_words(words / 2, words); break;
+      case CutModel::completed:
+        break;
+      case CutModel::half_low:
+        erase_words(0, words / 2);
+        break;
+      case CutModel::half_high:
+        erase_words(words / 2, words);
+        break;
       case CutModel::partial_bits:
       case CutModel::garbage:
         for (std::size_t w = first; w < first + words; ++w) {
@@ -261,12 +273,24 @@ FlashStatus EmulatedFlash::program(std::uint32_t offset, const std::uint64_t* wo
     const std::uint64_t want = words[i];
     std::uint64_t v = old;
     switch (model_) {
-      case CutModel::not_started: break;
-      case CutModel::completed: v = want; ++programs_; break;
-      case CutModel::half_low: v = old & (want | 0xFFFFFFFF00000000u); break;
-      case CutModel::half_high: v = old & (want | 0x00000000FFFFFFFFu); break;
-      case CutModel::partial_bits: v = old & (want | next_random()); break;
-      case CutModel::garbage: v = next_random(); break;
+      case CutModel::not_started:
+        break;
+      case CutModel::completed:
+        v = want;
+        ++programs_;
+        break;
+      case CutModel::half_low:
+        v = old & (want | 0xFFFFFFFF00000000u);
+        break;
+      case CutModel::half_high:
+        v = old & (want | 0x00000000FFFFFFFFu);
+        break;
+      case CutModel::partial_bits:
+        v = old & (want | next_random());
+        break;
+      case CutModel::garbage:
+        v = next_random();
+        break;
     }
     put_word(w, v);
     if (model_ != CutModel::not_started) programmed_[w] = true;
@@ -295,7 +319,8 @@ void EmulatedFlash::corrupt(std::uint32_t offset, std::uint8_t xor_mask) {
   mem_[offset] = static_cast<std::uint8_t>(mem_[offset] ^ xor_mask);
   programmed_[offset / kWordBytes] = true;
   if (!write_through(offset, 1) || !sync())
-    throw std::runtime_error(std::string("EmulatedFlash::corrupt: file write failed: ") + std::strerror(last_file_errno_));
+    throw std::runtime_error(std::string("EmulatedFlash::corrupt: file write failed: ") +
+                             std::strerror(last_file_errno_));
 }
 
 }  // namespace hddservo::hal

@@ -29,24 +29,30 @@ namespace hddservo::hal {
 inline constexpr std::uint64_t kErasedWord = ~std::uint64_t{0};
 inline constexpr std::uint32_t kWordBytes = 8;
 
-enum class [[nodiscard]] FlashStatus : std::uint8_t {
-  ok = 0,
-  out_of_range = 1,    // page or offset + length outside the region
-  unaligned = 2,       // offset not a multiple of 8 (PGAERR on the part)
-  not_erased = 3,      // programming a double word that is not erased (PROGERR on the part)
-  power_lost = 4,      // the operation was cut (fault injection of the emulation; brown-out)
-  hardware_error = 5,  // anything else the controller reports: write protection (WRPERR),
-                       // sequence errors (PGSERR), a BSY that never clears, a locked controller
+enum class [[nodiscard]] FlashStatus : std::uint8_t{
+    ok = 0,
+    out_of_range = 1,    // page or offset + length outside the region
+    unaligned = 2,       // offset not a multiple of 8 (PGAERR on the part)
+    not_erased = 3,      // programming a double word that is not erased (PROGERR on the part)
+    power_lost = 4,      // the operation was cut (fault injection of the emulation; brown-out)
+    hardware_error = 5,  // anything else the controller reports: write protection (WRPERR),
+                         // sequence errors (PGSERR), a BSY that never clears, a locked controller
 };
 
 constexpr std::string_view to_string(FlashStatus s) {
   switch (s) {
-    case FlashStatus::ok: return "ok";
-    case FlashStatus::out_of_range: return "address outside the flash region";
-    case FlashStatus::unaligned: return "offset not 8-byte aligned";
-    case FlashStatus::not_erased: return "double word not erased (programmed twice)";
-    case FlashStatus::power_lost: return "power lost during the operation";
-    case FlashStatus::hardware_error: return "flash controller error";
+    case FlashStatus::ok:
+      return "ok";
+    case FlashStatus::out_of_range:
+      return "address outside the flash region";
+    case FlashStatus::unaligned:
+      return "offset not 8-byte aligned";
+    case FlashStatus::not_erased:
+      return "double word not erased (programmed twice)";
+    case FlashStatus::power_lost:
+      return "power lost during the operation";
+    case FlashStatus::hardware_error:
+      return "flash controller error";
   }
   return "unknown flash status";
 }
@@ -54,7 +60,7 @@ constexpr std::string_view to_string(FlashStatus s) {
 template <class F>
 concept Flash = requires(F& flash, const F& cflash, std::uint32_t page, std::uint32_t offset,
                          const std::uint64_t* words, std::uint64_t* out, std::size_t n) {
-  { cflash.page_size() } -> std::same_as<std::uint32_t>;   // bytes, a multiple of 8
+  { cflash.page_size() } -> std::same_as<std::uint32_t>;  // bytes, a multiple of 8
   { cflash.page_count() } -> std::same_as<std::uint32_t>;
   { flash.erase(page) } -> std::same_as<FlashStatus>;
   { flash.program(offset, words, n) } -> std::same_as<FlashStatus>;

@@ -172,12 +172,10 @@ CanSocket::CanSocket(std::string_view interface, const CanSocketOptions& options
   set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask),
           "setsockopt(CAN_RAW_ERR_FILTER)");
   const int loopback = options.loopback ? 1 : 0;
-  set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_LOOPBACK, &loopback, sizeof(loopback),
-          "setsockopt(CAN_RAW_LOOPBACK)");
+  set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_LOOPBACK, &loopback, sizeof(loopback), "setsockopt(CAN_RAW_LOOPBACK)");
   if (options.tx_confirmation) {
     const int on = 1;
-    set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof(on),
-            "setsockopt(CAN_RAW_RECV_OWN_MSGS)");
+    set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof(on), "setsockopt(CAN_RAW_RECV_OWN_MSGS)");
   }
 
   if (options.fd || options.require_fd) {
@@ -186,9 +184,10 @@ CanSocket::CanSocket(std::string_view interface, const CanSocketOptions& options
       set_opt(s.fd, interface_, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on), "setsockopt(CAN_RAW_FD_FRAMES)");
       fd_frames_ = true;
     } else if (options.require_fd) {
-      throw SocketCanError(EPROTONOSUPPORT, interface_ + ": SIOCGIFMTU: MTU " + std::to_string(mtu_) +
-                                                " is not CANFD_MTU (72): the interface carries no CAN FD (ip link set " +
-                                                interface_ + " mtu 72, or scripts/vcan-up --fd)");
+      throw SocketCanError(EPROTONOSUPPORT,
+                           interface_ + ": SIOCGIFMTU: MTU " + std::to_string(mtu_) +
+                               " is not CANFD_MTU (72): the interface carries no CAN FD (ip link set " + interface_ +
+                               " mtu 72, or scripts/vcan-up --fd)");
     }
   }
 
@@ -208,8 +207,7 @@ CanSocket::CanSocket(std::string_view interface, const CanSocketOptions& options
     set_opt(s.fd, interface_, SOL_SOCKET, SO_RCVBUF, &options.receive_buffer_bytes, sizeof(int),
             "setsockopt(SO_RCVBUF)");
   if (options.send_buffer_bytes > 0)
-    set_opt(s.fd, interface_, SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof(int),
-            "setsockopt(SO_SNDBUF)");
+    set_opt(s.fd, interface_, SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes, sizeof(int), "setsockopt(SO_SNDBUF)");
 
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
@@ -433,8 +431,9 @@ bool CanSocket::wait_readable(std::chrono::steady_clock::time_point deadline, bo
 
 bool CanSocket::receive_wait(CanFrame& out, std::chrono::nanoseconds timeout) {
   const bool forever = timeout == std::chrono::nanoseconds::max();
-  const auto deadline =
-      forever ? std::chrono::steady_clock::time_point{} : std::chrono::steady_clock::now() + std::max(timeout, std::chrono::nanoseconds::zero());
+  const auto deadline = forever
+                            ? std::chrono::steady_clock::time_point{}
+                            : std::chrono::steady_clock::now() + std::max(timeout, std::chrono::nanoseconds::zero());
   for (;;) {
     if (receive(out)) return true;
     if (!wait_readable(deadline, forever)) return receive(out);  // a last look: the deadline may race a frame
@@ -443,8 +442,9 @@ bool CanSocket::receive_wait(CanFrame& out, std::chrono::nanoseconds timeout) {
 
 bool CanSocket::receive_wait(CanFrame& out, RxInfo& info, std::chrono::nanoseconds timeout) {
   const bool forever = timeout == std::chrono::nanoseconds::max();
-  const auto deadline =
-      forever ? std::chrono::steady_clock::time_point{} : std::chrono::steady_clock::now() + std::max(timeout, std::chrono::nanoseconds::zero());
+  const auto deadline = forever
+                            ? std::chrono::steady_clock::time_point{}
+                            : std::chrono::steady_clock::now() + std::max(timeout, std::chrono::nanoseconds::zero());
   for (;;) {
     if (receive(out, info)) return true;
     if (!wait_readable(deadline, forever)) return receive(out, info);

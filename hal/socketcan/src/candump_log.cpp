@@ -262,8 +262,8 @@ bool parse_candump_line(std::string_view line, LogRecord& rec, std::string& erro
     const int hi = hex_value(body[i]), lo = hex_value(body[i + 1]);
     if (hi < 0 || lo < 0) return fail(error, "data '" + excerpt(body) + "' is not hex");
     if (n == max_len)
-      return fail(error, std::string(f.fd ? "CAN FD" : "classic CAN") + " data longer than " +
-                             std::to_string(max_len) + " bytes");
+      return fail(error, std::string(f.fd ? "CAN FD" : "classic CAN") + " data longer than " + std::to_string(max_len) +
+                             " bytes");
     f.data[n++] = static_cast<std::uint8_t>(hi << 4 | lo);
     i += 2;
   }
@@ -287,8 +287,7 @@ CandumpParseError::CandumpParseError(std::string source, std::size_t line, const
 CandumpLog::CandumpLog(int fd, bool owned, std::size_t buffer_bytes, std::string name)
     : fd_(fd), owned_(owned), name_(std::move(name)), buffer_(std::max(buffer_bytes, 4 * kCandumpMaxLine)) {}
 
-CandumpLog::CandumpLog(const std::string& path, std::size_t buffer_bytes)
-    : CandumpLog(-1, true, buffer_bytes, path) {
+CandumpLog::CandumpLog(const std::string& path, std::size_t buffer_bytes) : CandumpLog(-1, true, buffer_bytes, path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) {
     const int err = errno;

@@ -71,8 +71,8 @@ std::int64_t LatencyHistogram::percentile_ns(double p) const {
 }
 
 LatencyHistogram::Summary LatencyHistogram::summary() const {
-  return Summary{count_,           percentile_ns(50), percentile_ns(90), percentile_ns(99), percentile_ns(99.9),
-                 max_ns(),         min_ns(),          mean_ns()};
+  return Summary{count_,   percentile_ns(50), percentile_ns(90), percentile_ns(99), percentile_ns(99.9),
+                 max_ns(), min_ns(),          mean_ns()};
 }
 
 std::string format_duration_ns(std::int64_t ns) {

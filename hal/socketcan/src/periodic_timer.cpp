@@ -29,7 +29,8 @@ void MonotonicClock::sleep_until_ns(std::int64_t deadline_ns) {
 
 std::string RealtimeReport::summary() const {
   std::string s = fifo ? "SCHED_FIFO priority " + std::to_string(priority) : "no SCHED_FIFO (" + fifo_error + ")";
-  s += memory_locked ? ", memory locked" : (mlock_error.empty() ? ", memory not locked" : ", memory not locked (" + mlock_error + ")");
+  s += memory_locked ? ", memory locked"
+                     : (mlock_error.empty() ? ", memory not locked" : ", memory not locked (" + mlock_error + ")");
   return s;
 }
 

@@ -11,7 +11,8 @@
 namespace hddservo::hostlib {
 
 std::string exit_codes_help() {
-  return "Exit status: 0 ok; 1 refused by the drive; 2 bad input or arguments; 3 no answer (drive or peer silent, no data);\n"
+  return "Exit status: 0 ok; 1 refused by the drive; 2 bad input or arguments; 3 no answer (drive or peer silent, no "
+         "data);\n"
          "             4 no CAN (interface cannot be opened); 5 data lost (written with gaps). docs/hil.md";
 }
 
@@ -62,7 +63,8 @@ CLI::Validator check(std::string description, std::function<std::string(double)>
   return CLI::Validator(
       [why_not = std::move(why_not)](std::string& input) -> std::string {
         double v = 0;
-        if (!CLI::detail::lexical_cast(input, v) || !std::isfinite(v)) return fmt::format("'{}' is not a finite number", input);
+        if (!CLI::detail::lexical_cast(input, v) || !std::isfinite(v))
+          return fmt::format("'{}' is not a finite number", input);
         return why_not(v);
       },
       std::move(description));

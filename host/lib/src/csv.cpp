@@ -21,7 +21,8 @@ std::vector<std::string_view> split(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    fields.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -67,14 +68,16 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
     if (!have_header) {
       for (const auto f : fields) {
         if (f.empty()) throw CsvError(fmt::format("{}:{}: empty column name in the header", source_name, line_number));
-        if (table.has_column(std::string(f))) throw CsvError(fmt::format("{}:{}: column '{}' appears twice in the header", source_name, line_number, f));
+        if (table.has_column(std::string(f)))
+          throw CsvError(fmt::format("{}:{}: column '{}' appears twice in the header", source_name, line_number, f));
         table.columns.emplace_back(f);
       }
       have_header = true;
       continue;
     }
     if (fields.size() != table.columns.size())
-      throw CsvError(fmt::format("{}:{}: {} fields, the header has {}", source_name, line_number, fields.size(), table.columns.size()));
+      throw CsvError(fmt::format("{}:{}: {} fields, the header has {}", source_name, line_number, fields.size(),
+                                 table.columns.size()));
     std::vector<double> row(fields.size());
     for (std::size_t j = 0; j < fields.size(); ++j) {
       const auto f = fields[j];
@@ -83,16 +86,19 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
       double v = 0;
       const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
       if (number.empty() || ec != std::errc() || end != number.data() + number.size())
-        throw CsvError(fmt::format("{}:{}: column '{}': '{}' is not a number", source_name, line_number, table.columns[j], f));
+        throw CsvError(
+            fmt::format("{}:{}: column '{}': '{}' is not a number", source_name, line_number, table.columns[j], f));
       if (!std::isfinite(v))
-        throw CsvError(fmt::format("{}:{}: column '{}': '{}' is not finite", source_name, line_number, table.columns[j], f));
+        throw CsvError(
+            fmt::format("{}:{}: column '{}': '{}' is not finite", source_name, line_number, table.columns[j], f));
       row[j] = v;
     }
     table.rows.push_back(std::move(row));
     table.line_numbers.push_back(line_number);
   }
   if (!have_header) throw CsvError(fmt::format("{}: empty file (no header row)", source_name));
-  if (table.rows.empty()) throw CsvError(fmt::format("{}: no data rows after the header (line {})", source_name, line_number));
+  if (table.rows.empty())
+    throw CsvError(fmt::format("{}: no data rows after the header (line {})", source_name, line_number));
   return table;
 }
 

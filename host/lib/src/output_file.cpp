@@ -65,7 +65,8 @@ void write_all(const std::filesystem::path& tmp, const std::string& text, const 
 
 // The temporary file is complete and synced: rename it into place and sync the directory.
 void put_in_place(const std::filesystem::path& tmp, const std::filesystem::path& target) {
-  if (::rename(tmp.c_str(), target.c_str()) != 0) fail(target, fmt::format("rename from {}: {}", tmp.string(), errno_text()));
+  if (::rename(tmp.c_str(), target.c_str()) != 0)
+    fail(target, fmt::format("rename from {}: {}", tmp.string(), errno_text()));
   fsync_path(directory_of(target), O_RDONLY | O_DIRECTORY, target, "its directory");
 }
 

@@ -31,14 +31,16 @@ params::ParamSet parse_param_text(std::string_view text, const std::string& sour
     double value = 0;
     if (const auto* s = node.as_string()) {
       const auto e = (p.flags & params::kFlagEnum) ? enum_value(*index, s->get()) : std::nullopt;
-      if (!e) throw ParamFileError(fmt::format("{}: {}: '{}' is not a valid choice ({})", where, p.name, s->get(), p.help));
+      if (!e)
+        throw ParamFileError(fmt::format("{}: {}: '{}' is not a valid choice ({})", where, p.name, s->get(), p.help));
       value = *e;
     } else if (const auto* i = node.as_integer()) {
       value = static_cast<double>(i->get());
     } else if (const auto* f = node.as_floating_point()) {
       value = f->get();
     } else {
-      throw ParamFileError(fmt::format("{}: {}: expected a number{}", where, p.name, (p.flags & params::kFlagEnum) ? " or a name" : ""));
+      throw ParamFileError(
+          fmt::format("{}: {}: expected a number{}", where, p.name, (p.flags & params::kFlagEnum) ? " or a name" : ""));
     }
     const RawOrError raw = from_user(*index, value);
     if (!raw.raw) throw ParamFileError(fmt::format("{}: {}", where, raw.error));
@@ -70,7 +72,8 @@ params::ParamSet apply_settings(const params::ParamSet& base, const std::vector<
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw ParamFileError(fmt::format("--set {}: expected NAME=VALUE", s));
     const std::string value = s.substr(eq + 1);
-    const bool numeric = !value.empty() && (std::isdigit(static_cast<unsigned char>(value[0])) || value[0] == '-' || value[0] == '+' || value[0] == '.');
+    const bool numeric = !value.empty() && (std::isdigit(static_cast<unsigned char>(value[0])) || value[0] == '-' ||
+                                            value[0] == '+' || value[0] == '.');
     text += fmt::format("{} = {}\n", s.substr(0, eq), numeric ? value : "\"" + value + "\"");
   }
   return parse_param_text(text, "command line", base);
@@ -93,7 +96,8 @@ std::string format_param_file(const params::ParamSet& set) {
   for (std::size_t i = 0; i < params::kParamCount; ++i) {
     const auto& p = info(i);
     const bool named = (p.flags & params::kFlagEnum) && enum_name(i, set.raw[i]) != std::to_string(set.raw[i]);
-    const std::string value = named ? fmt::format("\"{}\"", enum_name(i, set.raw[i])) : fmt::format("{}", to_user(i, set.raw[i]));  // shortest exact round trip
+    const std::string value = named ? fmt::format("\"{}\"", enum_name(i, set.raw[i]))
+                                    : fmt::format("{}", to_user(i, set.raw[i]));  // shortest exact round trip
     out += fmt::format("{:<22} = {:<14} # {}{}{} [{}, {}]\n", p.name, value, p.unit, p.unit.empty() ? "" : "; ", p.help,
                        format_value(i, p.min_raw), format_value(i, p.max_raw));
   }

@@ -49,7 +49,9 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 const params::ParamInfo& info(std::size_t index) { return params::kParamTable.at(index); }
 
-double to_user(std::size_t index, std::int32_t raw) { return std::ldexp(static_cast<double>(raw), -info(index).frac_bits); }
+double to_user(std::size_t index, std::int32_t raw) {
+  return std::ldexp(static_cast<double>(raw), -info(index).frac_bits);
+}
 
 RawOrError from_user(std::size_t index, double value) {
   const auto& p = info(index);
@@ -116,7 +118,8 @@ std::optional<std::size_t> find_param(std::string_view name, std::string& error)
       best = p.name;
     }
   }
-  error = fmt::format("unknown parameter '{}'{}", name, best_distance <= 3 ? fmt::format(" (did you mean '{}'?)", best) : "");
+  error = fmt::format("unknown parameter '{}'{}", name,
+                      best_distance <= 3 ? fmt::format(" (did you mean '{}'?)", best) : "");
   return std::nullopt;
 }
 

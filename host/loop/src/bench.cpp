@@ -18,7 +18,8 @@ std::vector<BenchScenario> make_scenarios() {
   // The paper's four, on the preset as shipped (runout on), bands as in scripts/report.
   s.push_back({"sine100", BenchKind::sine, true, 2.0, 100, 0, 0, "x_d = 2 sin(100 pi t) um (50 Hz), preset"});
   s.push_back({"sine200", BenchKind::sine, true, 2.0, 200, 0, 0, "x_d = 2 sin(200 pi t) um (100 Hz), preset"});
-  s.push_back({"step0.5", BenchKind::step, true, 0.5, 100, 0, 0.050, "0.5 um square wave, 10 ms levels, preset, +-50 nm"});
+  s.push_back(
+      {"step0.5", BenchKind::step, true, 0.5, 100, 0, 0.050, "0.5 um square wave, 10 ms levels, preset, +-50 nm"});
   s.push_back({"step5", BenchKind::step, true, 5.0, 100, 0, 0.250, "5 um square wave, 10 ms levels, preset, +-250 nm"});
   // Sine grid, LDV view: amplitude 0.1 / 1 / 10 um x tone 10 / 30 / 100 / 300 Hz.
   for (double a : {0.1, 1.0, 10.0})
@@ -26,10 +27,13 @@ std::vector<BenchScenario> make_scenarios() {
       s.push_back({fmt::format("grid_a{}_f{}", a, f), BenchKind::sine, false, a, 2 * f, 0, 0,
                    fmt::format("x_d = {} sin(2 pi {} t) um, LDV view", a, f)});
   // Track following: hold x_d = 0 under runout, force noise and LDV noise.
-  s.push_back({"track", BenchKind::hold, true, 0, 0, 0, 0, "hold a track: RRO 50/20/10 nm + NRRO (force noise) + LDV noise"});
+  s.push_back(
+      {"track", BenchKind::hold, true, 0, 0, 0, 0, "hold a track: RRO 50/20/10 nm + NRRO (force noise) + LDV noise"});
   // Long levels (50 ms), LDV view: 2 % settling (floor 15 nm, the disturbance floor), static offset.
-  s.push_back({"settle0.5", BenchKind::step, false, 0.5, 20, 0, 0.015, "0.5 um steps, 50 ms levels, LDV view, +-15 nm (3 %)"});
-  s.push_back({"settle5", BenchKind::step, false, 5.0, 20, 0, 0.100, "5 um steps, 50 ms levels, LDV view, +-100 nm (2 %)"});
+  s.push_back(
+      {"settle0.5", BenchKind::step, false, 0.5, 20, 0, 0.015, "0.5 um steps, 50 ms levels, LDV view, +-15 nm (3 %)"});
+  s.push_back(
+      {"settle5", BenchKind::step, false, 5.0, 20, 0, 0.100, "5 um steps, 50 ms levels, LDV view, +-100 nm (2 %)"});
   // Seeks, LDV view, driver range +-0.5 V (the lowest dac_full_scale; so that tens of um saturate
   // it), 50 ms levels, settled within +-10 % of the track pitch.
   for (double a : {5.0, 10.0, 25.0, 50.0})
@@ -59,7 +63,9 @@ sim::PlantParams bench_plant(const sim::PlantParams& nominal, const BenchCase& c
   sim::PlantParams p = nominal;
   if (c.drive < 0 || c.drive > c.population_size)
     throw std::invalid_argument(fmt::format("drive {} is not 0 (nominal) or 1..{}", c.drive, c.population_size));
-  if (c.drive > 0) p = sim::make_drive(nominal, sim::drive_population(c.population_seed, c.population_size)[static_cast<std::size_t>(c.drive - 1)]);
+  if (c.drive > 0)
+    p = sim::make_drive(
+        nominal, sim::drive_population(c.population_seed, c.population_size)[static_cast<std::size_t>(c.drive - 1)]);
   sim::set_disturbance_seed(p, c.seed);
   if (!s.runout) p.runout.enabled = false;
   if (s.dac_full_scale_V > 0) p.dac.full_scale_V = s.dac_full_scale_V;
@@ -85,7 +91,8 @@ params::ParamSet bench_params(const BenchCase& c, const params::ParamSet& base) 
 
 WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c, std::vector<FirmwareSample>* trace) {
   if (!(c.window_s > 0) || !(c.duration_s >= c.window_s))
-    throw std::invalid_argument(fmt::format("window {} s must be > 0 and within the duration {} s", c.window_s, c.duration_s));
+    throw std::invalid_argument(
+        fmt::format("window {} s must be > 0 and within the duration {} s", c.window_s, c.duration_s));
   const BenchScenario& s = find_bench_scenario(c.scenario);
   const sim::PlantParams plant = bench_plant(nominal, c);
   const params::ParamSet set = bench_params(c, params::default_params());
@@ -95,30 +102,36 @@ WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c
   o.window_s = c.window_s;
   o.settle_band_um = s.settle_band_um > 0 ? s.settle_band_um : 0.05;
   o.track_pitch_um = kTrackPitch_um;
-  o.u_max_V = hostlib::to_user(params::kIndex<params::ParamId::dac_full_scale>, set.get<params::ParamId::dac_full_scale>()) * 32767.0 / 32768.0;
+  o.u_max_V =
+      hostlib::to_user(params::kIndex<params::ParamId::dac_full_scale>, set.get<params::ParamId::dac_full_scale>()) *
+      32767.0 / 32768.0;
   const WindowMetrics m = compute_window_metrics(run.firmware, o);
   if (trace != nullptr) *trace = run.firmware;
   return m;
 }
 
 std::string bench_csv_header() {
-  return "window_s,rms_error_um,peak_error_um,mean_error_nm,pes_3sigma_nm,pes_3sigma_pct_track,rms_command_mV,peak_command_mV,"
-         "command_hf_rms_mV,saturated_pct,steps,steps_not_settled,overshoot_pct_mean,overshoot_pct_worst,overshoot_nm_worst,"
+  return "window_s,rms_error_um,peak_error_um,mean_error_nm,pes_3sigma_nm,pes_3sigma_pct_track,rms_command_mV,peak_"
+         "command_mV,"
+         "command_hf_rms_mV,saturated_pct,steps,steps_not_settled,overshoot_pct_mean,overshoot_pct_worst,overshoot_nm_"
+         "worst,"
          "settling_ms_mean,settling_ms_worst,static_offset_nm_mean,static_offset_nm_worst,transient_rms_error_um,"
-         "final_m_hat,final_sigma_hat,final_phi_hat,final_w_hat_norm,max_abs_m_hat,max_abs_sigma_hat,max_abs_phi_hat,max_w_hat_norm,"
+         "final_m_hat,final_sigma_hat,final_phi_hat,final_w_hat_norm,max_abs_m_hat,max_abs_sigma_hat,max_abs_phi_hat,"
+         "max_w_hat_norm,"
          "final_c_hat,final_theta_hat,max_abs_c_hat,max_abs_theta_hat";
 }
 
 std::string bench_csv_row(const WindowMetrics& m) {
   return fmt::format(
-      "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+      "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{"
+      ":.6g},{:.6g},{:.6g},"
       "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}",
-      m.window_s, m.rms_error_um, m.peak_error_um, m.mean_error_nm, m.pes_3sigma_nm, m.pes_3sigma_pct_track, m.rms_command_mV,
-      m.peak_command_mV, m.command_hf_rms_mV, m.saturated_pct, m.steps, m.steps_not_settled, m.overshoot_pct_mean,
-      m.overshoot_pct_worst, m.overshoot_nm_worst, m.settling_ms_mean, m.settling_ms_worst, m.static_offset_nm_mean,
-      m.static_offset_nm_worst, m.transient_rms_error_um, m.final_m_hat, m.final_sigma_hat, m.final_phi_hat, m.final_w_hat_norm,
-      m.max_abs_m_hat, m.max_abs_sigma_hat, m.max_abs_phi_hat, m.max_w_hat_norm, m.final_c_hat, m.final_theta_hat, m.max_abs_c_hat,
-      m.max_abs_theta_hat);
+      m.window_s, m.rms_error_um, m.peak_error_um, m.mean_error_nm, m.pes_3sigma_nm, m.pes_3sigma_pct_track,
+      m.rms_command_mV, m.peak_command_mV, m.command_hf_rms_mV, m.saturated_pct, m.steps, m.steps_not_settled,
+      m.overshoot_pct_mean, m.overshoot_pct_worst, m.overshoot_nm_worst, m.settling_ms_mean, m.settling_ms_worst,
+      m.static_offset_nm_mean, m.static_offset_nm_worst, m.transient_rms_error_um, m.final_m_hat, m.final_sigma_hat,
+      m.final_phi_hat, m.final_w_hat_norm, m.max_abs_m_hat, m.max_abs_sigma_hat, m.max_abs_phi_hat, m.max_w_hat_norm,
+      m.final_c_hat, m.final_theta_hat, m.max_abs_c_hat, m.max_abs_theta_hat);
 }
 
 }  // namespace hddservo::loop

@@ -21,8 +21,9 @@ Metrics compute_metrics(const std::vector<FirmwareSample>& run, const MetricOpti
     throw std::invalid_argument(fmt::format("settling band {}: must be a fraction in (0, 1]", o.settle_band));
   const double end_s = static_cast<double>(run.size()) * T;
   if (run.empty() || std::ceil(o.transient_s / T) >= static_cast<double>(run.size()))
-    throw std::invalid_argument(fmt::format("transient {} s: not inside the run ({} samples, {:.4f} s): no samples left for the metrics",
-                                            o.transient_s, run.size(), end_s));
+    throw std::invalid_argument(
+        fmt::format("transient {} s: not inside the run ({} samples, {:.4f} s): no samples left for the metrics",
+                    o.transient_s, run.size(), end_s));
   const auto first = static_cast<std::size_t>(std::ceil(o.transient_s / T));
   double sum_e2 = 0, sum_u2 = 0;
   for (std::size_t k = first; k < run.size(); ++k) {
@@ -236,8 +237,10 @@ WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, con
     for (std::size_t k = k0; k < k1; ++k) {
       const double e = e_um(k);
       overshoot = std::max(overshoot, dir * e);
-      if (std::abs(e) > o.settle_band_um) inside_from = k + 1;
-      else if (settled_at == k1 && k + 1 - inside_from >= hold) settled_at = inside_from;
+      if (std::abs(e) > o.settle_band_um)
+        inside_from = k + 1;
+      else if (settled_at == k1 && k + 1 - inside_from >= hold)
+        settled_at = inside_from;
       if (k >= k1 - tail) tail_sum += e;
     }
     const bool settled = settled_at < k1;

@@ -37,23 +37,27 @@ FirmwareSample firmware_sample(const app::ServoLoop& loop, std::int32_t nodes) {
 std::string plant_csv(const std::vector<PlantSample>& rows) {
   std::string out = "k,adc_counts,dac_counts,y_um,x_um,v_um_s,z_um,friction_V,applied_V\n";
   for (const auto& r : rows)
-    out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.k, r.adc_counts, r.dac_code, r.y_um, r.x_um,
-                       r.v_um_s, r.z_um, r.friction_V, r.applied_V);
+    out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.k, r.adc_counts, r.dac_code,
+                       r.y_um, r.x_um, r.v_um_s, r.z_um, r.friction_V, r.applied_V);
   return out;
 }
 
 std::string firmware_csv_header() {
   return "k,t_s,adc_counts,x_um,v_um_s,x_d_um,dx_d_um_s,e_um,r_um_s,u_V,dac_counts,mode,faults,generation,"
-         "sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,w_hat_norm_V,pid_integrator_V,ddx_d_um_s2,c_hat_V,theta_hat_V,friction_term_V";
+         "sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,w_hat_norm_V,pid_integrator_V,ddx_d_um_s2,c_hat_V,theta_hat_"
+         "V,friction_term_V";
 }
 
 std::string firmware_csv_row(const FirmwareSample& f) {
   const auto& s = f.record;
-  return fmt::format("{},{:.4f},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
-                     s.index, s.index * 1e-4, s.adc_counts, std::ldexp(s.x.raw, -24), std::ldexp(s.v.raw, -14),
-                     std::ldexp(s.ref.x_d.raw, -24), std::ldexp(s.ref.dx_d.raw, -14), std::ldexp(s.e.raw, -24), std::ldexp(s.r.raw, -14),
-                     std::ldexp(s.u.raw, -27), s.dac_counts, static_cast<int>(s.mode), s.faults, s.generation, f.sigma_hat, f.m_hat,
-                     f.phi_hat, f.w_hat_norm, f.pid_integrator_V, std::ldexp(s.ref.ddx_d.raw, -2), f.c_hat, f.theta_hat, f.friction_term_V);
+  return fmt::format(
+      "{},{:.4f},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g}"
+      ",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+      s.index, s.index * 1e-4, s.adc_counts, std::ldexp(s.x.raw, -24), std::ldexp(s.v.raw, -14),
+      std::ldexp(s.ref.x_d.raw, -24), std::ldexp(s.ref.dx_d.raw, -14), std::ldexp(s.e.raw, -24),
+      std::ldexp(s.r.raw, -14), std::ldexp(s.u.raw, -27), s.dac_counts, static_cast<int>(s.mode), s.faults,
+      s.generation, f.sigma_hat, f.m_hat, f.phi_hat, f.w_hat_norm, f.pid_integrator_V, std::ldexp(s.ref.ddx_d.raw, -2),
+      f.c_hat, f.theta_hat, f.friction_term_V);
 }
 
 std::string firmware_csv(const std::vector<FirmwareSample>& rows) {
@@ -67,8 +71,9 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
   const auto col = [&](const char* name) { return t.column(name); };
   const std::size_t k = col("k"), counts = col("adc_counts"), x = col("x_um"), v = col("v_um_s"), xd = col("x_d_um"),
                     dxd = col("dx_d_um_s"), e = col("e_um"), r = col("r_um_s"), u = col("u_V"), dac = col("dac_counts"),
-                    mode = col("mode"), faults = col("faults"), gen = col("generation"), sig = col("sigma_hat_V_s_per_um"),
-                    m = col("m_hat_V_s2_per_um"), phi = col("phi_hat_V"), w = col("w_hat_norm_V"), pid = col("pid_integrator_V");
+                    mode = col("mode"), faults = col("faults"), gen = col("generation"),
+                    sig = col("sigma_hat_V_s_per_um"), m = col("m_hat_V_s2_per_um"), phi = col("phi_hat_V"),
+                    w = col("w_hat_norm_V"), pid = col("pid_integrator_V");
   // Optional (older records lack it): the reference's acceleration. (An index, not std::optional:
   // GCC 12 -O3 warns falsely about the latter.)
   const std::size_t none = t.columns.size();
@@ -79,7 +84,9 @@ std::vector<FirmwareSample> read_firmware_csv(const std::string& path) {
                     friction_term = learned ? col("friction_term_V") : none;
   std::vector<FirmwareSample> rows;
   rows.reserve(t.rows.size());
-  const auto q = [](double value, int frac) { return static_cast<std::int32_t>(std::llround(std::ldexp(value, frac))); };
+  const auto q = [](double value, int frac) {
+    return static_cast<std::int32_t>(std::llround(std::ldexp(value, frac)));
+  };
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     const auto& row = t.rows[i];
     if (row[mode] < 0 || row[mode] > 4)
@@ -124,7 +131,8 @@ InProcessRun run_in_process(const sim::PlantParams& plant_params, const params::
                             bool computational_delay, Recording recording) {
   auto loop = std::make_unique<app::ServoLoop>();
   if (const params::SetCheck check = loop->stage(set); !check.ok())
-    throw std::runtime_error(fmt::format("parameter {}: {}", params::kParamTable[check.bad_index].name, params::to_string(check.status)));
+    throw std::runtime_error(
+        fmt::format("parameter {}: {}", params::kParamTable[check.bad_index].name, params::to_string(check.status)));
   DriveSide drive(plant_params, computational_delay);
   const std::int32_t nodes = set.get<params::ParamId::rbf_nx>() * set.get<params::ParamId::rbf_nv>();
   InProcessRun run;

@@ -76,8 +76,8 @@ bool FileEpochStore::store(std::uint32_t epoch) {
   return sync_directory(directory_of(path_));
 }
 
-ChallengeStart start_challenges(security::UnlockSession& session, security::NonceEpochStore& store, bool epoch_persisted,
-                                std::uint64_t entropy) {
+ChallengeStart start_challenges(security::UnlockSession& session, security::NonceEpochStore& store,
+                                bool epoch_persisted, std::uint64_t entropy) {
   if (!epoch_persisted && entropy == 0) return ChallengeStart::no_entropy;
   return session.begin(store, entropy) ? ChallengeStart::ok : ChallengeStart::store_failed;
 }

@@ -32,8 +32,8 @@ std::optional<DeviceKey> parse_key_text(std::string_view text, std::string* erro
     while (!line.empty() && is_space(line.back())) line.remove_suffix(1);
     if (line.empty() || line.front() == '#') continue;
     if (key_line != 0) {
-      set(error, "line " + std::to_string(line_number) + ": a second key line (the key is on line " + std::to_string(key_line) +
-                     "; one key per file)");
+      set(error, "line " + std::to_string(line_number) + ": a second key line (the key is on line " +
+                     std::to_string(key_line) + "; one key per file)");
       return std::nullopt;
     }
     digits = line;
@@ -49,9 +49,11 @@ std::optional<DeviceKey> parse_key_text(std::string_view text, std::string* erro
     std::size_t bad = 0;
     while (bad < digits.size() && security::hex_digit(digits[bad])) ++bad;
     if (bad < digits.size())
-      set(error, where + "character " + std::to_string(bad + 1) + " is not a hex digit (the key is 32 hex digits, 128 bits)");
+      set(error,
+          where + "character " + std::to_string(bad + 1) + " is not a hex digit (the key is 32 hex digits, 128 bits)");
     else
-      set(error, where + "the key must be exactly 32 hex digits (128 bits), this line has " + std::to_string(digits.size()));
+      set(error,
+          where + "the key must be exactly 32 hex digits (128 bits), this line has " + std::to_string(digits.size()));
   }
   return key;
 }

@@ -22,7 +22,7 @@ class BandLimitedNoise {
   Random random_;
   double rms_;
   double b0_ = 0, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;  // normalized biquad, input scaled
-  double s1_ = 0, s2_ = 0;                              // transposed direct form II state
+  double s1_ = 0, s2_ = 0;                             // transposed direct form II state
 };
 
 // Repeatable runout at spindle harmonics; position in um at time t.

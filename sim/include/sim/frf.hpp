@@ -20,13 +20,13 @@ namespace hddservo::sim {
 
 struct FrfOptions {
   double amplitude_V = 0.01;
-  int points_per_cycle = 256;  // fine integration steps per period of the drive
-  int settle_cycles = 4;       // the transient is skipped for at least this many periods
-  double settle_s = 0.02;      // ... and at least this long
-  int window_cycles = 4;       // one measurement window: at least this many whole periods
-  double window_s = 0.01;      // ... and at least this long
-  int max_windows = 30;        // windows are repeated until two agree within tolerance
-  double tolerance = 2e-4;     // relative change of the response between consecutive windows
+  int points_per_cycle = 256;      // fine integration steps per period of the drive
+  int settle_cycles = 4;           // the transient is skipped for at least this many periods
+  double settle_s = 0.02;          // ... and at least this long
+  int window_cycles = 4;           // one measurement window: at least this many whole periods
+  double window_s = 0.01;          // ... and at least this long
+  int max_windows = 30;            // windows are repeated until two agree within tolerance
+  double tolerance = 2e-4;         // relative change of the response between consecutive windows
   bool force_disturbance = false;  // the analyser measures the deterministic plant by default
 };
 
@@ -38,10 +38,10 @@ struct FrfPoint {
   double phase_deg = 0;                    // unwrapped along the sweep by measure_frf
   double identified_gain_dB = 0;           // G_P * G_R1..4, analytic
   double identified_phase_deg = 0;
-  double double_integrator_gain_dB = 0;    // G_P alone
-  double window_change = 0;                // relative change between the last two windows
-  double drift_um_s = 0;                   // fitted linear trend of the last window
-  double peak_position_um = 0;             // largest |y - offset| in the last window
+  double double_integrator_gain_dB = 0;  // G_P alone
+  double window_change = 0;              // relative change between the last two windows
+  double drift_um_s = 0;                 // fitted linear trend of the last window
+  double peak_position_um = 0;           // largest |y - offset| in the last window
   int windows = 0;
   bool settled = false;
 };

@@ -71,7 +71,7 @@ struct ForceDisturbanceParams {
 struct RunoutParams {
   bool enabled = false;
   double spindle_rpm = 7200.0;
-  std::vector<int> harmonics;          // multiples of the rotation frequency (1, 2, 3 -> 120/240/360 Hz)
+  std::vector<int> harmonics;  // multiples of the rotation frequency (1, 2, 3 -> 120/240/360 Hz)
   std::vector<double> amplitudes_um;
   std::vector<double> phases_deg;
 };

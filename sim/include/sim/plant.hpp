@@ -59,8 +59,8 @@ class Plant {
   double position_um() const;  // head position y (through the modes), no runout
   double rigid_position_um() const { return x_um_; }
   double velocity_um_s() const { return v_um_s_; }
-  double bristle_z() const { return z_um_; }  // LuGre z in um
-  double friction_V() const;                  // h = sigma0 z + sigma1 dz + sigma2 dx, now
+  double bristle_z() const { return z_um_; }         // LuGre z in um
+  double friction_V() const;                         // h = sigma0 z + sigma1 dz + sigma2 dx, now
   double disturbance_V() const { return d_now_V_; }  // d(t) now (noise + external)
 
   // A force disturbance added to d(t) from the next advance on (e.g. a step), held.

@@ -23,9 +23,9 @@ class Sensor {
   // Samples the plant at plant.time_s(). Throws std::domain_error for a non-finite position.
   std::int16_t sample_counts(const Plant& plant);
 
-  bool over_range() const { return over_range_; }            // last sample saturated
+  bool over_range() const { return over_range_; }  // last sample saturated
   std::uint64_t over_range_count() const { return over_range_count_; }
-  std::int16_t counts() const { return counts_; }             // last sample
+  std::int16_t counts() const { return counts_; }  // last sample
   // Last sample in um as the firmware sees it: counts * um_per_count() (the analog value when
   // quantization is switched off).
   double measured_position_um() const { return measured_um_; }

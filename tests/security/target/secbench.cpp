@@ -9,8 +9,14 @@ namespace sec = hddservo::security;
 namespace {
 class Store final : public sec::NonceEpochStore {
  public:
-  bool load(std::uint32_t& e) override { e = v; return true; }
-  bool store(std::uint32_t e) override { v = e; return true; }
+  bool load(std::uint32_t& e) override {
+    e = v;
+    return true;
+  }
+  bool store(std::uint32_t e) override {
+    v = e;
+    return true;
+  }
   std::uint32_t v = 7;
 };
 void report(const char* name, std::uint32_t t0, std::uint32_t t1) {

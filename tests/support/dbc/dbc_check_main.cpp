@@ -23,14 +23,16 @@ int main(int argc, char** argv) {
         if (r.kind == hddservo::hal::socketcan::LogFrameKind::error) continue;
         ++frames;
         const auto& f = r.frame;
-        const std::string why = db.check(f.id, f.extended, f.fd, r.kind == hddservo::hal::socketcan::LogFrameKind::remote, f.data.data(), f.length);
+        const std::string why = db.check(
+            f.id, f.extended, f.fd, r.kind == hddservo::hal::socketcan::LogFrameKind::remote, f.data.data(), f.length);
         if (why.empty()) continue;
         ++refused;
         auto& slot = reasons[why];
         if (slot.first++ == 0) slot.second = hddservo::hal::socketcan::format_candump_line(r);
       }
     }
-    for (const auto& [why, seen] : reasons) std::printf("refused %zu x: %s (first: %s)\n", seen.first, why.c_str(), seen.second.c_str());
+    for (const auto& [why, seen] : reasons)
+      std::printf("refused %zu x: %s (first: %s)\n", seen.first, why.c_str(), seen.second.c_str());
     std::printf("dbc_check: %zu frames, %zu refused\n", frames, refused);
     return refused == 0 && frames > 0 ? 0 : 1;
   } catch (const std::exception& e) {

@@ -81,12 +81,16 @@ class Database {
         msg.dlc = std::stoi(m[3]);
         current = &(db.messages_[msg.id] = msg);
       } else if (line.rfind(" SG_ ", 0) == 0) {
-        if (!current || !std::regex_match(line, m, sg)) throw std::runtime_error("DBC line " + std::to_string(number) + ": not understood");
-        if (m[5] != "1") throw std::runtime_error("DBC line " + std::to_string(number) + ": big-endian signals are not supported");
+        if (!current || !std::regex_match(line, m, sg))
+          throw std::runtime_error("DBC line " + std::to_string(number) + ": not understood");
+        if (m[5] != "1")
+          throw std::runtime_error("DBC line " + std::to_string(number) + ": big-endian signals are not supported");
         Signal s;
         s.name = m[1];
-        if (m[2] == "M") s.multiplexor = true;
-        else if (m[2].matched) s.mux_value = static_cast<std::uint32_t>(std::stoul(std::string(m[2]).substr(1)));
+        if (m[2] == "M")
+          s.multiplexor = true;
+        else if (m[2].matched)
+          s.mux_value = static_cast<std::uint32_t>(std::stoul(std::string(m[2]).substr(1)));
         s.start_bit = std::stoi(m[3]);
         s.length = std::stoi(m[4]);
         s.is_signed = m[6] == "-";
@@ -123,7 +127,8 @@ class Database {
       why << "id 0x" << std::hex << id << " is not a message of the DBC";
       return why.str();
     }
-    if (fd || remote) return m->name + ": " + (fd ? "a CAN FD frame" : "a remote frame") + ", the DBC declares a classic data frame";
+    if (fd || remote)
+      return m->name + ": " + (fd ? "a CAN FD frame" : "a remote frame") + ", the DBC declares a classic data frame";
     if (length != m->dlc) {
       why << m->name << ": DLC " << length << ", the DBC declares " << m->dlc;
       return why.str();

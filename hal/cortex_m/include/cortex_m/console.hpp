@@ -21,8 +21,8 @@ class Console {
   Console& chr(char c);
   Console& dec(std::int32_t v);
   Console& udec(std::uint32_t v);
-  Console& hex(std::uint32_t v, unsigned digits = 8);   // "0x" + digits
-  Console& hex64(std::uint64_t v);                      // "0x" + 16 digits
+  Console& hex(std::uint32_t v, unsigned digits = 8);  // "0x" + digits
+  Console& hex64(std::uint64_t v);                     // "0x" + 16 digits
   Console& nl() { return chr('\n'); }
   void flush();
 

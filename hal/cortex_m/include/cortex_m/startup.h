@@ -27,12 +27,12 @@ void board_exit(int status) __attribute__((noreturn));
 enum cortex_m_fault_kind { CORTEX_M_UNEXPECTED_EXCEPTION = 0, CORTEX_M_HARD_FAULT = 1 };
 
 struct cortex_m_fault_record {
-  uint32_t kind;        /* enum cortex_m_fault_kind */
-  uint32_t exception;   /* IPSR: exception number (3 = HardFault, 16 + n = IRQ n) */
-  uint32_t exc_return;  /* LR at entry */
-  uint32_t sp;          /* stack pointer the hardware frame was pushed on */
-  uint32_t r0, r1, r2, r3, r12, lr, pc, xpsr;  /* stacked frame (0 if the frame is unreadable) */
-  uint32_t cfsr, hfsr, mmfar, bfar;             /* ARMv7-M fault status; 0 on ARMv6-M */
+  uint32_t kind;                              /* enum cortex_m_fault_kind */
+  uint32_t exception;                         /* IPSR: exception number (3 = HardFault, 16 + n = IRQ n) */
+  uint32_t exc_return;                        /* LR at entry */
+  uint32_t sp;                                /* stack pointer the hardware frame was pushed on */
+  uint32_t r0, r1, r2, r3, r12, lr, pc, xpsr; /* stacked frame (0 if the frame is unreadable) */
+  uint32_t cfsr, hfsr, mmfar, bfar;           /* ARMv7-M fault status; 0 on ARMv6-M */
 };
 
 /* The last fault, filled in before board_fault() is called. */
@@ -49,8 +49,7 @@ uint32_t cortex_m_stack_high_water(void);
 
 /* Entry points (vectors.S / startup.c). */
 void Reset_Handler(void) __attribute__((noreturn));
-void cortex_m_fault(uint32_t kind, uint32_t exc_return, uint32_t msp, uint32_t psp)
-    __attribute__((noreturn));
+void cortex_m_fault(uint32_t kind, uint32_t exc_return, uint32_t msp, uint32_t psp) __attribute__((noreturn));
 
 #ifdef __cplusplus
 }

@@ -98,8 +98,8 @@ class EmulatedFlash {
   bool ecc_error(std::uint32_t offset) const { return ecc_bad_.at(offset / kWordBytes); }
 
   // --- statistics and test access --------------------------------------------------------------
-  std::uint64_t steps() const { return steps_; }       // erase + double-word program steps begun
-  std::uint64_t erases() const { return erases_; }     // completed page erases
+  std::uint64_t steps() const { return steps_; }        // erase + double-word program steps begun
+  std::uint64_t erases() const { return erases_; }      // completed page erases
   std::uint64_t programs() const { return programs_; }  // completed double-word programs
   const std::vector<std::uint8_t>& image() const { return mem_; }
   // Flip bits of one byte (bit rot, a test's corruption); written through to the file. Marks the

@@ -129,8 +129,8 @@ struct HilBoard {
   Dac dac;
   Can can;
   Timer timer;
-  std::uint64_t clock_ms = 0;     // set by the caller before each call into ServoApp
-  std::uint32_t sample_index = 0; // the last SAMPLE served
+  std::uint64_t clock_ms = 0;      // set by the caller before each call into ServoApp
+  std::uint32_t sample_index = 0;  // the last SAMPLE served
 };
 
 }  // namespace hddservo::linux_board

@@ -37,10 +37,10 @@
 namespace hddservo::stm32 {
 
 struct Ads8681Traits {
-  static constexpr std::uint32_t kConversionTime_ns = 665;   // t_conv max
+  static constexpr std::uint32_t kConversionTime_ns = 665;  // t_conv max
   // Both CONVST edges come from the same timer output: only their pad delays may differ.
   static constexpr std::uint32_t kConvstEdgeMargin_ns = 10;
-  static constexpr std::uint32_t kMaxSclk_Hz = 50000000;     // kept below the part's 66.67 MHz
+  static constexpr std::uint32_t kMaxSclk_Hz = 50000000;  // kept below the part's 66.67 MHz
   // SBAS633E 6.8: tD_CKDO, SCLK launch edge to (next) data valid on SDO, max.
   static constexpr std::uint32_t kSdoValidDelay_ns = 12;
   // SCLK out + SDO back over the board's wiring (<= 20 cm of jumper each way at ~5 ns/m).
@@ -71,9 +71,9 @@ struct Ads8681Traits {
   static constexpr std::uint16_t kRangeSelMask = 0x004F;
 
   static constexpr hal::AdcSample decode(std::uint16_t code) {
-    const std::int32_t raw = static_cast<std::int32_t>(code) - 32768;  // +-10.24 V full scale
+    const std::int32_t raw = static_cast<std::int32_t>(code) - 32768;    // +-10.24 V full scale
     const std::int32_t mag = ((raw < 0 ? -raw : raw) * 128 + 62) / 125;  // round half away from 0
-    std::int32_t counts = raw < 0 ? -mag : mag;                         // +-10 V full scale
+    std::int32_t counts = raw < 0 ? -mag : mag;                          // +-10 V full scale
     const bool rail = counts >= 32767 || counts <= -32768;
     if (counts > 32767) counts = 32767;
     if (counts < -32768) counts = -32768;
@@ -81,8 +81,10 @@ struct Ads8681Traits {
   }
 };
 static_assert(Ads8681Traits::decode(0x8000).counts == 0);
-static_assert(Ads8681Traits::decode(0x8000 + 32000).counts == 32767 && Ads8681Traits::decode(0x8000 + 32000).over_range);
-static_assert(Ads8681Traits::decode(0x8000 - 32000).counts == -32768 && Ads8681Traits::decode(0x8000 - 32000).over_range);
+static_assert(Ads8681Traits::decode(0x8000 + 32000).counts == 32767 &&
+              Ads8681Traits::decode(0x8000 + 32000).over_range);
+static_assert(Ads8681Traits::decode(0x8000 - 32000).counts == -32768 &&
+              Ads8681Traits::decode(0x8000 - 32000).over_range);
 
 template <class Spi, class Gpio, class Timer>
 class Ads8681 {
@@ -91,8 +93,8 @@ class Ads8681 {
     Spi* spi;
     Gpio* convst_port;
     std::uint32_t convst_pin;
-    Timer* timer;                       // the sample timer's registers (CNT counts since the update)
-    std::uint32_t conversion_ticks;     // counter ticks after the update at which CONVST/CS falls
+    Timer* timer;                    // the sample timer's registers (CNT counts since the update)
+    std::uint32_t conversion_ticks;  // counter ticks after the update at which CONVST/CS falls
   };
   static constexpr std::uint32_t kConversionPolls = 1024;  // bound on the wait for t_conv
 

@@ -41,7 +41,8 @@ struct ChipChecks {
                 "the sample timer must run at the rate the control law was discretized for");
   static constexpr FdcanTiming kCan = Chip::kCanTiming;
   static_assert(kCan.nominal.valid && kCan.data.valid, "no exact FDCAN bit timing at this kernel clock");
-  static_assert(kCan.nominal.bit_rate(Chip::kFdcanKernel_Hz) * kCan.nominal.brp * kCan.nominal.quanta() == Chip::kFdcanKernel_Hz);
+  static_assert(kCan.nominal.bit_rate(Chip::kFdcanKernel_Hz) * kCan.nominal.brp * kCan.nominal.quanta() ==
+                Chip::kFdcanKernel_Hz);
   static_assert(kCan.nominal.bit_rate(Chip::kFdcanKernel_Hz) == Chip::kCanNominal_bps, "nominal bit rate not exact");
   static_assert(kCan.data.bit_rate(Chip::kFdcanKernel_Hz) == Chip::kCanData_bps, "data bit rate not exact");
   static_assert(kCan.nominal.sample_point_permille() >= 750 && kCan.nominal.sample_point_permille() <= 850,
@@ -58,8 +59,7 @@ struct ChipChecks {
   static_assert(kAdcHalfPeriod_ps >= 1000ull * Ads8681Traits::required_half_period_ns(Chip::kSpiMisoSetup_ns),
                 "ADS8681 SDO is not valid at the master's capture edge at this SCLK");
   static_assert(spi_baud_field(Chip::kDacSpiClock_Hz, Dac8831Traits::kMaxSclk_Hz) < 8, "DAC SPI clock too fast");
-  static constexpr std::uint32_t kAdcCr1 =
-      spi_cr1(kAdcSpiBr, Ads8681Traits::kSpiMode);
+  static constexpr std::uint32_t kAdcCr1 = spi_cr1(kAdcSpiBr, Ads8681Traits::kSpiMode);
   static constexpr std::uint32_t kDacCr1 =
       spi_cr1(spi_baud_field(Chip::kDacSpiClock_Hz, Dac8831Traits::kMaxSclk_Hz), Dac8831Traits::kSpiMode);
   static constexpr std::uint32_t kConversionTicks =

@@ -50,7 +50,7 @@ class Dac8831 {
     Spi* spi;
     Gpio* cs_port;
     std::uint32_t cs_pin;
-    Gpio* amp_port;         // VCM amplifier enable (active high, external pull-down)
+    Gpio* amp_port;  // VCM amplifier enable (active high, external pull-down)
     std::uint32_t amp_pin;
   };
 

@@ -32,7 +32,7 @@ inline constexpr bool kBenchOpen = HDDSERVO_BENCH_OPEN != 0;
 inline constexpr std::uintptr_t kFlashBank2 = 0x08040000u;
 inline constexpr std::uintptr_t kFlashRegsBase = 0x40022000u;
 inline constexpr std::uint32_t kLockStoreFirstPage = 125;  // of bank 2
-inline constexpr std::uint32_t kKeyPage = 127;              // of bank 2
+inline constexpr std::uint32_t kKeyPage = 127;             // of bank 2
 inline constexpr std::uintptr_t kKeyPageAddress = kFlashBank2 + kKeyPage * 2048u;
 
 // The key page's first bytes (a memory-mapped read).
@@ -50,9 +50,9 @@ class DriveLock {
   using Flash = StmFlash<Regs>;
   struct Where {
     Regs* regs;
-    volatile std::uint32_t* store;      // the lock store's first page, memory-mapped
-    const volatile std::uint8_t* key;   // the key page
-    std::uint32_t store_first_page;     // in bank 2
+    volatile std::uint32_t* store;     // the lock store's first page, memory-mapped
+    const volatile std::uint8_t* key;  // the key page
+    std::uint32_t store_first_page;    // in bank 2
     FlashBankLayout layout;
   };
   static Where on_chip(FlashBankLayout layout) {

@@ -59,7 +59,8 @@ inline constexpr std::uint32_t kTxbcTfqm = 1u << 24;
 inline constexpr std::uint32_t kTxfqsPutPos = 16, kTxfqsFull = 1u << 21;
 // PSR / ECR
 inline constexpr std::uint32_t kPsrEp = 1u << 5, kPsrEw = 1u << 6, kPsrBo = 1u << 7;
-inline constexpr std::uint32_t kEcrTecMask = 0xFFu, kEcrRecPos = 8, kEcrRecMask = 0x7Fu, kEcrRp = 1u << 15, kEcrCelPos = 16;
+inline constexpr std::uint32_t kEcrTecMask = 0xFFu, kEcrRecPos = 8, kEcrRecMask = 0x7Fu, kEcrRp = 1u << 15,
+                               kEcrCelPos = 16;
 // Element header bits (T0/R0, T1/R1)
 inline constexpr std::uint32_t kXtd = 1u << 30, kRtr = 1u << 29, kStdIdPos = 18;
 inline constexpr std::uint32_t kFdf = 1u << 21, kBrs = 1u << 20, kDlcPos = 16;
@@ -72,13 +73,20 @@ inline constexpr std::uint32_t kConfigPolls = 100000;  // INIT handshake (clock-
 constexpr std::uint8_t dlc_for_length(std::uint8_t padded_length) {
   if (padded_length <= 8) return padded_length;
   switch (padded_length) {
-    case 12: return 9;
-    case 16: return 10;
-    case 20: return 11;
-    case 24: return 12;
-    case 32: return 13;
-    case 48: return 14;
-    default: return 15;
+    case 12:
+      return 9;
+    case 16:
+      return 10;
+    case 20:
+      return 11;
+    case 24:
+      return 12;
+    case 32:
+      return 13;
+    case 48:
+      return 14;
+    default:
+      return 15;
   }
 }
 constexpr std::uint8_t length_for_dlc(std::uint8_t dlc, bool fd) {
@@ -146,10 +154,10 @@ class Fdcan {
  public:
   struct Config {
     FdcanRegs* regs;
-    volatile std::uint32_t* ram;      // this instance's 212 words of message RAM
-    FdcanConfigRegs* clock_divider;   // FDCAN_CONFIG (shared by all instances): set by FDCAN1 only
+    volatile std::uint32_t* ram;     // this instance's 212 words of message RAM
+    FdcanConfigRegs* clock_divider;  // FDCAN_CONFIG (shared by all instances): set by FDCAN1 only
     FdcanTiming timing;
-    bool fd;                          // FDOE + BRSE
+    bool fd;  // FDOE + BRSE
   };
 
   explicit Fdcan(const Config& c) : c_(c) {}
@@ -165,7 +173,7 @@ class Fdcan {
     c_.regs->TDCR = c_.timing.tdcr;
     for (std::uint32_t i = 0; i < fdcan::kRamWords; ++i) c_.ram[i] = 0u;
     c_.regs->RXGFC = fdcan::kRxgfcRrfs | fdcan::kRxgfcRrfe;  // no filter list: accept all into FIFO 0
-    c_.regs->TXBC = 0u;                                         // TX FIFO (not queue) mode
+    c_.regs->TXBC = 0u;                                      // TX FIFO (not queue) mode
     c_.regs->IR = 0xFFFFFFFFu;
     c_.regs->ILS = 0u;
     c_.regs->IE = fdcan::kIrRf0l;

@@ -30,8 +30,8 @@ struct BitTiming {
 
 constexpr std::uint32_t abs_diff(std::uint32_t a, std::uint32_t b) { return a > b ? a - b : b - a; }
 
-constexpr BitTiming solve_bit_timing(std::uint32_t clock_hz, std::uint32_t bit_rate, std::uint32_t sample_point_permille,
-                                     const BitTimingLimits& lim) {
+constexpr BitTiming solve_bit_timing(std::uint32_t clock_hz, std::uint32_t bit_rate,
+                                     std::uint32_t sample_point_permille, const BitTimingLimits& lim) {
   BitTiming best{};
   std::uint32_t best_err = ~0u;
   for (std::uint32_t brp = 1; brp <= lim.brp_max; ++brp) {

@@ -29,16 +29,16 @@ static_assert(offsetof(GpioRegs, BSRR) == 0x18 && offsetof(GpioRegs, AFR) == 0x2
 // --- SPI (SPI1 0x40013000, SPI2 0x40003800 on both parts) -------------------------------------
 // DR is accessed 16 bits wide: with DS = 16 bits a 32-bit write would queue two frames.
 struct SpiRegs {
-  volatile std::uint32_t CR1;     // 0x00
-  volatile std::uint32_t CR2;     // 0x04
-  volatile std::uint32_t SR;      // 0x08
-  volatile std::uint16_t DR;      // 0x0C
+  volatile std::uint32_t CR1;  // 0x00
+  volatile std::uint32_t CR2;  // 0x04
+  volatile std::uint32_t SR;   // 0x08
+  volatile std::uint16_t DR;   // 0x0C
   std::uint16_t reserved0;
-  volatile std::uint32_t CRCPR;   // 0x10
-  volatile std::uint32_t RXCRCR;  // 0x14
-  volatile std::uint32_t TXCRCR;  // 0x18
-  volatile std::uint32_t I2SCFGR; // 0x1C
-  volatile std::uint32_t I2SPR;   // 0x20
+  volatile std::uint32_t CRCPR;    // 0x10
+  volatile std::uint32_t RXCRCR;   // 0x14
+  volatile std::uint32_t TXCRCR;   // 0x18
+  volatile std::uint32_t I2SCFGR;  // 0x1C
+  volatile std::uint32_t I2SPR;    // 0x20
 };
 static_assert(offsetof(SpiRegs, SR) == 0x08 && offsetof(SpiRegs, DR) == 0x0C && offsetof(SpiRegs, I2SPR) == 0x20);
 
@@ -76,12 +76,13 @@ struct TimerRegs {
   volatile std::uint32_t RCR;      // 0x30
   volatile std::uint32_t CCR[4];   // 0x34..0x40
 };
-static_assert(offsetof(TimerRegs, DIER) == 0x0C && offsetof(TimerRegs, CCMR) == 0x18 && offsetof(TimerRegs, CCER) == 0x20);
+static_assert(offsetof(TimerRegs, DIER) == 0x0C && offsetof(TimerRegs, CCMR) == 0x18 &&
+              offsetof(TimerRegs, CCER) == 0x20);
 static_assert(offsetof(TimerRegs, CNT) == 0x24 && offsetof(TimerRegs, ARR) == 0x2C && offsetof(TimerRegs, CCR) == 0x34);
 
 namespace tim {
 inline constexpr std::uint32_t kCr1Cen = 1u << 0;
-inline constexpr std::uint32_t kCr1Urs = 1u << 2;   // only overflow raises the update IRQ
+inline constexpr std::uint32_t kCr1Urs = 1u << 2;  // only overflow raises the update IRQ
 inline constexpr std::uint32_t kCr1Arpe = 1u << 7;
 inline constexpr std::uint32_t kDierUie = 1u << 0;
 inline constexpr std::uint32_t kSrUif = 1u << 0;
@@ -141,11 +142,15 @@ struct FdcanRegs {
   volatile std::uint32_t TXEFS;   // 0x0E4
   volatile std::uint32_t TXEFA;   // 0x0E8
 };
-static_assert(offsetof(FdcanRegs, DBTP) == 0x00C && offsetof(FdcanRegs, CCCR) == 0x018 && offsetof(FdcanRegs, NBTP) == 0x01C);
-static_assert(offsetof(FdcanRegs, ECR) == 0x040 && offsetof(FdcanRegs, PSR) == 0x044 && offsetof(FdcanRegs, TDCR) == 0x048);
-static_assert(offsetof(FdcanRegs, IR) == 0x050 && offsetof(FdcanRegs, ILE) == 0x05C && offsetof(FdcanRegs, RXGFC) == 0x080);
+static_assert(offsetof(FdcanRegs, DBTP) == 0x00C && offsetof(FdcanRegs, CCCR) == 0x018 &&
+              offsetof(FdcanRegs, NBTP) == 0x01C);
+static_assert(offsetof(FdcanRegs, ECR) == 0x040 && offsetof(FdcanRegs, PSR) == 0x044 &&
+              offsetof(FdcanRegs, TDCR) == 0x048);
+static_assert(offsetof(FdcanRegs, IR) == 0x050 && offsetof(FdcanRegs, ILE) == 0x05C &&
+              offsetof(FdcanRegs, RXGFC) == 0x080);
 static_assert(offsetof(FdcanRegs, RXF0S) == 0x090 && offsetof(FdcanRegs, RXF0A) == 0x094);
-static_assert(offsetof(FdcanRegs, TXBC) == 0x0C0 && offsetof(FdcanRegs, TXFQS) == 0x0C4 && offsetof(FdcanRegs, TXBAR) == 0x0CC);
+static_assert(offsetof(FdcanRegs, TXBC) == 0x0C0 && offsetof(FdcanRegs, TXFQS) == 0x0C4 &&
+              offsetof(FdcanRegs, TXBAR) == 0x0CC);
 static_assert(offsetof(FdcanRegs, TXEFA) == 0x0E8);
 
 struct FdcanConfigRegs {
@@ -167,7 +172,8 @@ struct NvicRegs {
   std::uint32_t reserved4[48];
   volatile std::uint32_t IPR[124];  // 0x300
 };
-static_assert(offsetof(NvicRegs, ICER) == 0x080 && offsetof(NvicRegs, ICPR) == 0x180 && offsetof(NvicRegs, IPR) == 0x300);
+static_assert(offsetof(NvicRegs, ICER) == 0x080 && offsetof(NvicRegs, ICPR) == 0x180 &&
+              offsetof(NvicRegs, IPR) == 0x300);
 inline constexpr std::uintptr_t kNvicBase = 0xE000E100u;
 
 }  // namespace hddservo::stm32

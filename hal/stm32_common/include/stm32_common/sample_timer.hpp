@@ -42,7 +42,8 @@ constexpr TimerDivider timer_divider(std::uint32_t clock_hz, std::uint32_t rate_
 constexpr std::uint32_t tim_ccmr_shift(std::uint32_t channel) { return 8u * ((channel - 1u) & 1u); }
 constexpr std::uint32_t tim_ccmr_mask(std::uint32_t channel) { return (0xFFu | (1u << 16)) << tim_ccmr_shift(channel); }
 constexpr std::uint32_t tim_ccmr_oc(std::uint32_t channel, std::uint32_t ocm) {
-  return (tim::kCcmrOcPe | ((ocm & 7u) << tim::kCcmrOcmPos) | ((ocm >> 3) << tim::kCcmrOcm3Pos)) << tim_ccmr_shift(channel);
+  return (tim::kCcmrOcPe | ((ocm & 7u) << tim::kCcmrOcmPos) | ((ocm >> 3) << tim::kCcmrOcm3Pos))
+         << tim_ccmr_shift(channel);
 }
 constexpr std::uint32_t tim_ccer_mask(std::uint32_t channel) { return 0xFu << (4u * (channel - 1u)); }
 constexpr std::uint32_t tim_ccer_enable(std::uint32_t channel) { return tim::kCcerCcE << (4u * (channel - 1u)); }
@@ -81,7 +82,8 @@ class SampleTimer {
     regs_->ARR = kArr;
     regs_->CNT = 0u;
     regs_->CCR[kChannel - 1u] = convst_ticks;
-    reg_modify(regs_->CCMR[(kChannel - 1u) / 2u], tim_ccmr_mask(kChannel), tim_ccmr_oc(kChannel, tim::kOcmForcedInactive));
+    reg_modify(regs_->CCMR[(kChannel - 1u) / 2u], tim_ccmr_mask(kChannel),
+               tim_ccmr_oc(kChannel, tim::kOcmForcedInactive));
     reg_modify(regs_->CCER, tim_ccer_mask(kChannel), tim_ccer_enable(kChannel));  // active high
     regs_->EGR = tim::kEgrUg;  // load PSC/ARR/CCR now (URS: no interrupt for this)
     regs_->SR = 0u;
@@ -95,7 +97,8 @@ class SampleTimer {
   }
   void stop() {
     reg_clear(regs_->CR1, tim::kCr1Cen);
-    reg_modify(regs_->CCMR[(kChannel - 1u) / 2u], tim_ccmr_mask(kChannel), tim_ccmr_oc(kChannel, tim::kOcmForcedInactive));
+    reg_modify(regs_->CCMR[(kChannel - 1u) / 2u], tim_ccmr_mask(kChannel),
+               tim_ccmr_oc(kChannel, tim::kOcmForcedInactive));
   }
 
   // Before start(), interrupt not yet enabled in the NVIC: lets `periods` update events pass

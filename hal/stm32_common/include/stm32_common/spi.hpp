@@ -10,7 +10,12 @@
 
 namespace hddservo::stm32 {
 
-enum class SpiMode : std::uint32_t { mode0 = 0, mode1 = spi::kCr1Cpha, mode2 = spi::kCr1Cpol, mode3 = spi::kCr1Cpol | spi::kCr1Cpha };
+enum class SpiMode : std::uint32_t {
+  mode0 = 0,
+  mode1 = spi::kCr1Cpha,
+  mode2 = spi::kCr1Cpol,
+  mode3 = spi::kCr1Cpol | spi::kCr1Cpha
+};
 
 // BR field for the fastest SCLK = f_PCLK / 2^(BR+1) not above max_sclk_hz; 8 if none fits.
 constexpr std::uint32_t spi_baud_field(std::uint32_t pclk_hz, std::uint32_t max_sclk_hz) {

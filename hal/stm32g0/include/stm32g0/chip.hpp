@@ -23,20 +23,21 @@
 namespace hddservo::stm32g0 {
 
 struct RccRegs {
-  volatile std::uint32_t CR;        // 0x00
-  volatile std::uint32_t ICSCR;     // 0x04
-  volatile std::uint32_t CFGR;      // 0x08
-  volatile std::uint32_t PLLCFGR;   // 0x0C
-  std::uint32_t reserved0[9];       // 0x10..0x30
-  volatile std::uint32_t IOPENR;    // 0x34
-  volatile std::uint32_t AHBENR;    // 0x38
-  volatile std::uint32_t APBENR1;   // 0x3C
-  volatile std::uint32_t APBENR2;   // 0x40
-  std::uint32_t reserved1[4];       // 0x44..0x50
-  volatile std::uint32_t CCIPR;     // 0x54
-  volatile std::uint32_t CCIPR2;    // 0x58
+  volatile std::uint32_t CR;       // 0x00
+  volatile std::uint32_t ICSCR;    // 0x04
+  volatile std::uint32_t CFGR;     // 0x08
+  volatile std::uint32_t PLLCFGR;  // 0x0C
+  std::uint32_t reserved0[9];      // 0x10..0x30
+  volatile std::uint32_t IOPENR;   // 0x34
+  volatile std::uint32_t AHBENR;   // 0x38
+  volatile std::uint32_t APBENR1;  // 0x3C
+  volatile std::uint32_t APBENR2;  // 0x40
+  std::uint32_t reserved1[4];      // 0x44..0x50
+  volatile std::uint32_t CCIPR;    // 0x54
+  volatile std::uint32_t CCIPR2;   // 0x58
 };
-static_assert(offsetof(RccRegs, IOPENR) == 0x34 && offsetof(RccRegs, APBENR2) == 0x40 && offsetof(RccRegs, CCIPR2) == 0x58);
+static_assert(offsetof(RccRegs, IOPENR) == 0x34 && offsetof(RccRegs, APBENR2) == 0x40 &&
+              offsetof(RccRegs, CCIPR2) == 0x58);
 
 namespace rcc {
 inline constexpr std::uint32_t kCrHsion = 1u << 8, kCrHsirdy = 1u << 10, kCrHsidivMask = 7u << 11;
@@ -44,7 +45,8 @@ inline constexpr std::uint32_t kCrHseon = 1u << 16, kCrHserdy = 1u << 17, kCrHse
 inline constexpr std::uint32_t kCrPllon = 1u << 24, kCrPllrdy = 1u << 25;
 inline constexpr std::uint32_t kCfgrSwMask = 7u, kCfgrSwPll = 2u, kCfgrSwsMask = 7u << 3, kCfgrSwsPll = 2u << 3;
 inline constexpr std::uint32_t kCfgrHpreMask = 0xFu << 8, kCfgrPpreMask = 7u << 12;
-inline constexpr std::uint32_t kPllSrcHsi = 2u, kPllSrcHse = 3u, kPllMPos = 4, kPllNPos = 8, kPllQen = 1u << 24, kPllQPos = 25;
+inline constexpr std::uint32_t kPllSrcHsi = 2u, kPllSrcHse = 3u, kPllMPos = 4, kPllNPos = 8, kPllQen = 1u << 24,
+                               kPllQPos = 25;
 inline constexpr std::uint32_t kPllRen = 1u << 28, kPllRPos = 29;
 inline constexpr std::uint32_t kIopGpioA = 1u << 0, kIopGpioB = 1u << 1;
 inline constexpr std::uint32_t kApb1Fdcan = 1u << 12, kApb1Spi2 = 1u << 14;
@@ -58,7 +60,7 @@ struct FlashRegs {
 namespace flash {
 inline constexpr std::uint32_t kLatencyMask = 7u, kPrften = 1u << 8, kIcen = 1u << 9;
 inline constexpr std::uint32_t kDbgSwen = 1u << 18;  // SWD enabled (reset value 1)
-}
+}  // namespace flash
 
 // The PLL's source. HSI16 boots a NUCLEO-G0B1RE as shipped (no HSE crystal fitted) but is only
 // good to -2/+1.5 % over temperature: enough for the servo timing, not for the CAN FD data
@@ -78,10 +80,10 @@ struct G0B1 {
   static constexpr std::uint32_t kSysclk_Hz = kVco_Hz / kPllR;
   static constexpr std::uint32_t kFdcanKernel_Hz = kVco_Hz / kPllQ;
   static constexpr std::uint32_t kPclk_Hz = kSysclk_Hz;
-  static constexpr std::uint32_t kTimerClock_Hz = kPclk_Hz;   // APB prescaler 1: x1
+  static constexpr std::uint32_t kTimerClock_Hz = kPclk_Hz;  // APB prescaler 1: x1
   static constexpr std::uint32_t kAdcSpiClock_Hz = kPclk_Hz;
   static constexpr std::uint32_t kDacSpiClock_Hz = kPclk_Hz;
-  static constexpr std::uint32_t kFlashLatency = 2;           // range 1, 48 < HCLK <= 64 MHz
+  static constexpr std::uint32_t kFlashLatency = 2;  // range 1, 48 < HCLK <= 64 MHz
   static_assert(kHsi16_Hz / pll_m(PllSource::hsi16) == kHseBypass_Hz / pll_m(PllSource::hse_bypass_8mhz),
                 "both sources give the same 8 MHz PLL input");
   static_assert(kPllM >= 1 && kPllM <= 8 && kPllIn_Hz >= 2660000 && kPllIn_Hz <= 16000000, "PLL input 2.66..16 MHz");
@@ -96,9 +98,9 @@ struct G0B1 {
 
   // Base addresses (RM0444 2.2)
   static constexpr std::uintptr_t kRcc = 0x40021000, kFlash = 0x40022000;
-  static constexpr std::uintptr_t kGpioA = 0x50000000;  // IOPORT, + 0x400 per port
-  static constexpr std::uintptr_t kAdcSpi = 0x40013000;  // SPI1
-  static constexpr std::uintptr_t kDacSpi = 0x40003800;  // SPI2
+  static constexpr std::uintptr_t kGpioA = 0x50000000;        // IOPORT, + 0x400 per port
+  static constexpr std::uintptr_t kAdcSpi = 0x40013000;       // SPI1
+  static constexpr std::uintptr_t kDacSpi = 0x40003800;       // SPI2
   static constexpr std::uintptr_t kSampleTimer = 0x40002000;  // TIM14
   static constexpr std::uintptr_t kFdcan1 = 0x40006400, kFdcanConfig = 0x40006500;
   static constexpr std::uintptr_t kFdcan1Ram = 0x4000B400;  // SRAMCAN, FDCAN1's 0x350 bytes first

@@ -1,8 +1,8 @@
 // STM32G0B1 clock tree at register level (RM0444 chapter 5), over register blocks passed in: the
 // firmware passes the RCC/FLASH addresses (chip.cpp), the host tests structs in RAM
 // (tests/mcu_drivers/test_clock.cpp). The PLL runs from HSI16 by default (G0B1::kPllSource): the
-// NUCLEO-G0B1RE has no HSE crystal fitted. Every ready flag is polled with a bound; the first one that does not come up is
-// returned (run_firmware() then goes to the safe state and keeps the code in g_bringup).
+// NUCLEO-G0B1RE has no HSE crystal fitted. Every ready flag is polled with a bound; the first one that does not come up
+// is returned (run_firmware() then goes to the safe state and keeps the code in g_bringup).
 #pragma once
 
 #include <cstdint>
@@ -31,10 +31,12 @@ inline stm32::BringUp clock_init(RccRegs* r, FlashRegs* f, PllSource source = G0
   }
   // 2. Flash wait states before the clock goes up, read-modify-write: the other ACR bits
   //    (DBG_SWEN: SWD stays usable) keep their values. Read back until in effect.
-  reg_modify(f->ACR, flash::kLatencyMask | flash::kPrften | flash::kIcen, G0B1::kFlashLatency | flash::kPrften | flash::kIcen);
+  reg_modify(f->ACR, flash::kLatencyMask | flash::kPrften | flash::kIcen,
+             G0B1::kFlashLatency | flash::kPrften | flash::kIcen);
   if (!wait_bits(f->ACR, flash::kLatencyMask, G0B1::kFlashLatency, kClockReadyPolls)) return BringUp::flash_latency;
   // 3. PLL: 8 MHz input (HSI16 / 2 or HSE / 1) * N / R (SYSCLK) and / Q (FDCAN).
-  r->PLLCFGR = (source == PllSource::hsi16 ? rcc::kPllSrcHsi : rcc::kPllSrcHse) | ((pll_m(source) - 1u) << rcc::kPllMPos) | (G0B1::kPllN << rcc::kPllNPos) | rcc::kPllRen |
+  r->PLLCFGR = (source == PllSource::hsi16 ? rcc::kPllSrcHsi : rcc::kPllSrcHse) |
+               ((pll_m(source) - 1u) << rcc::kPllMPos) | (G0B1::kPllN << rcc::kPllNPos) | rcc::kPllRen |
                ((G0B1::kPllR - 1u) << rcc::kPllRPos) | rcc::kPllQen | ((G0B1::kPllQ - 1u) << rcc::kPllQPos);
   reg_set(r->CR, rcc::kCrPllon);
   if (!wait_bits(r->CR, rcc::kCrPllrdy, rcc::kCrPllrdy, kClockReadyPolls)) return BringUp::pll_not_locked;

@@ -23,22 +23,23 @@ namespace hddservo::stm32g4 {
 
 // --- RCC, FLASH, PWR: only the registers and bits used --------------------------------------
 struct RccRegs {
-  volatile std::uint32_t CR;         // 0x00
-  volatile std::uint32_t ICSCR;      // 0x04
-  volatile std::uint32_t CFGR;       // 0x08
-  volatile std::uint32_t PLLCFGR;    // 0x0C
-  std::uint32_t reserved0[14];       // 0x10..0x44
-  volatile std::uint32_t AHB1ENR;    // 0x48
-  volatile std::uint32_t AHB2ENR;    // 0x4C
-  volatile std::uint32_t AHB3ENR;    // 0x50
-  std::uint32_t reserved1;           // 0x54
-  volatile std::uint32_t APB1ENR1;   // 0x58
-  volatile std::uint32_t APB1ENR2;   // 0x5C
-  volatile std::uint32_t APB2ENR;    // 0x60
-  std::uint32_t reserved2[9];        // 0x64..0x84
-  volatile std::uint32_t CCIPR;      // 0x88
+  volatile std::uint32_t CR;        // 0x00
+  volatile std::uint32_t ICSCR;     // 0x04
+  volatile std::uint32_t CFGR;      // 0x08
+  volatile std::uint32_t PLLCFGR;   // 0x0C
+  std::uint32_t reserved0[14];      // 0x10..0x44
+  volatile std::uint32_t AHB1ENR;   // 0x48
+  volatile std::uint32_t AHB2ENR;   // 0x4C
+  volatile std::uint32_t AHB3ENR;   // 0x50
+  std::uint32_t reserved1;          // 0x54
+  volatile std::uint32_t APB1ENR1;  // 0x58
+  volatile std::uint32_t APB1ENR2;  // 0x5C
+  volatile std::uint32_t APB2ENR;   // 0x60
+  std::uint32_t reserved2[9];       // 0x64..0x84
+  volatile std::uint32_t CCIPR;     // 0x88
 };
-static_assert(offsetof(RccRegs, PLLCFGR) == 0x0C && offsetof(RccRegs, AHB1ENR) == 0x48 && offsetof(RccRegs, APB1ENR1) == 0x58);
+static_assert(offsetof(RccRegs, PLLCFGR) == 0x0C && offsetof(RccRegs, AHB1ENR) == 0x48 &&
+              offsetof(RccRegs, APB1ENR1) == 0x58);
 static_assert(offsetof(RccRegs, APB2ENR) == 0x60 && offsetof(RccRegs, CCIPR) == 0x88);
 
 namespace rcc {
@@ -60,11 +61,11 @@ struct FlashRegs {
 namespace flash {
 inline constexpr std::uint32_t kLatencyMask = 0xFu, kPrften = 1u << 8, kIcen = 1u << 9, kDcen = 1u << 10;
 inline constexpr std::uint32_t kDbgSwen = 1u << 18;  // SWD enabled (reset value 1)
-}
+}  // namespace flash
 struct PwrRegs {
-  volatile std::uint32_t CR1;           // 0x00
-  std::uint32_t reserved0[31];          // 0x04..0x7C
-  volatile std::uint32_t CR5;           // 0x80
+  volatile std::uint32_t CR1;   // 0x00
+  std::uint32_t reserved0[31];  // 0x04..0x7C
+  volatile std::uint32_t CR5;   // 0x80
 };
 static_assert(offsetof(PwrRegs, CR5) == 0x80);
 namespace pwr {
@@ -96,9 +97,9 @@ struct G474 {
 
   // Base addresses (RM0440 2.2.2)
   static constexpr std::uintptr_t kRcc = 0x40021000, kFlash = 0x40022000, kPwr = 0x40007000;
-  static constexpr std::uintptr_t kGpioA = 0x48000000;  // + 0x400 per port
-  static constexpr std::uintptr_t kAdcSpi = 0x40013000;  // SPI1
-  static constexpr std::uintptr_t kDacSpi = 0x40003800;  // SPI2
+  static constexpr std::uintptr_t kGpioA = 0x48000000;        // + 0x400 per port
+  static constexpr std::uintptr_t kAdcSpi = 0x40013000;       // SPI1
+  static constexpr std::uintptr_t kDacSpi = 0x40003800;       // SPI2
   static constexpr std::uintptr_t kSampleTimer = 0x40000400;  // TIM3
   static constexpr std::uintptr_t kFdcan1 = 0x40006400, kFdcanConfig = 0x40006500;
   static constexpr std::uintptr_t kFdcan1Ram = 0x4000A400;  // SRAMCAN, FDCAN1's 0x350 bytes first

@@ -35,9 +35,8 @@ inline stm32::BringUp clock_init(RccRegs* r, FlashRegs* f, PwrRegs* pwr_regs) {
              G474::kFlashLatency | flash::kPrften | flash::kIcen | flash::kDcen);
   if (!wait_bits(f->ACR, flash::kLatencyMask, G474::kFlashLatency, kClockReadyPolls)) return BringUp::flash_latency;
   // 4. PLL: HSE / M * N / R (SYSCLK) and / Q (FDCAN).
-  r->PLLCFGR = rcc::kPllSrcHse | ((G474::kPllM - 1u) << rcc::kPllMPos) | (G474::kPllN << rcc::kPllNPos) |
-               rcc::kPllRen | ((G474::kPllR / 2u - 1u) << rcc::kPllRPos) | rcc::kPllQen |
-               ((G474::kPllQ / 2u - 1u) << rcc::kPllQPos);
+  r->PLLCFGR = rcc::kPllSrcHse | ((G474::kPllM - 1u) << rcc::kPllMPos) | (G474::kPllN << rcc::kPllNPos) | rcc::kPllRen |
+               ((G474::kPllR / 2u - 1u) << rcc::kPllRPos) | rcc::kPllQen | ((G474::kPllQ / 2u - 1u) << rcc::kPllQPos);
   reg_set(r->CR, rcc::kCrPllon);
   if (!wait_bits(r->CR, rcc::kCrPllrdy, rcc::kCrPllrdy, kClockReadyPolls)) return BringUp::pll_not_locked;
   // 5. Switch through AHB / 2 (85 MHz) for at least 1 us, then AHB / 1; APB1 = APB2 = HCLK.

@@ -41,9 +41,10 @@ inline std::uint64_t rng_boot_entropy(const RccRngRegs& rcc, RngRegs* rng) {
 
 inline std::uint64_t rng_boot_entropy() {
   constexpr std::uintptr_t kRcc = 0x40021000u;
-  return rng_boot_entropy({reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x4Cu), reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x88u),
-                           reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x98u)},
-                          reinterpret_cast<RngRegs*>(0x50060800u));
+  return rng_boot_entropy(
+      {reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x4Cu), reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x88u),
+       reinterpret_cast<volatile std::uint32_t*>(kRcc + 0x98u)},
+      reinterpret_cast<RngRegs*>(0x50060800u));
 }
 
 }  // namespace hddservo::stm32g4

@@ -46,17 +46,17 @@ struct FirmwareNodeOptions {
 };
 
 struct FirmwareCounters {
-  std::uint64_t samples = 0;        // SAMPLE frames served
-  std::uint64_t missed = 0;         // indices skipped over (gaps)
-  std::uint64_t stale = 0;          // duplicate, stale or out-of-order indices, not applied
-  std::uint64_t malformed = 0;      // SAMPLE frames with a wrong length or undefined bits
-  std::uint64_t unknown_ids = 0;    // frames service() does not take (other nodes are filtered out by the socket)
-  std::uint64_t param_requests = 0; // parameter protocol requests answered (malformed ones included)
-  std::uint64_t security_requests = 0; // unlock protocol frames answered (challenge, response, lock, status)
-  std::uint64_t telemetry_requests = 0;     // telemetry/capture commands (0x30-0x3F) answered
-  std::uint64_t telemetry_send_retries = 0; // TELEMETRY/CAPTURE frames the bus did not take at once
+  std::uint64_t samples = 0;             // SAMPLE frames served
+  std::uint64_t missed = 0;              // indices skipped over (gaps)
+  std::uint64_t stale = 0;               // duplicate, stale or out-of-order indices, not applied
+  std::uint64_t malformed = 0;           // SAMPLE frames with a wrong length or undefined bits
+  std::uint64_t unknown_ids = 0;         // frames service() does not take (other nodes are filtered out by the socket)
+  std::uint64_t param_requests = 0;      // parameter protocol requests answered (malformed ones included)
+  std::uint64_t security_requests = 0;   // unlock protocol frames answered (challenge, response, lock, status)
+  std::uint64_t telemetry_requests = 0;  // telemetry/capture commands (0x30-0x3F) answered
+  std::uint64_t telemetry_send_retries = 0;  // TELEMETRY/CAPTURE frames the bus did not take at once
   std::uint64_t safe_zero_events = 0;
-  std::uint64_t inbox_overruns = 0; // frames the board's CAN inbox had no room for (lost, counted)
+  std::uint64_t inbox_overruns = 0;  // frames the board's CAN inbox had no room for (lost, counted)
 };
 
 enum class NodeEvent : std::uint8_t { none, served, last_sample, safe_zero, peer_lost };
@@ -66,7 +66,8 @@ class FirmwareNode {
  public:
   using App = drive::ServoApp<HilBoard<Can>>;
 
-  FirmwareNode(Can& can, const FirmwareNodeOptions& options) : options_(options), board_(can, options.node), app_(board_, options.node) {
+  FirmwareNode(Can& can, const FirmwareNodeOptions& options)
+      : options_(options), board_(can, options.node), app_(board_, options.node) {
     board_.dac.loop = &app_.loop();
   }
   FirmwareNode(const FirmwareNode&) = delete;
@@ -130,7 +131,7 @@ class FirmwareNode {
     board_.dac.extra_status = static_cast<std::uint8_t>(status | (latched_safe_zero_ ? protocol::kStatusSafeZero : 0));
     app_.on_sample_interrupt();  // ADC latch -> ServoLoop::step -> DAC write (sends COMMAND) -> telemetry store
     ++counters_.samples;
-    service();                   // the background's part: requests, status and telemetry frames out
+    service();  // the background's part: requests, status and telemetry frames out
     return (s.flags & protocol::kSampleLast) ? NodeEvent::last_sample : NodeEvent::served;
   }
 
@@ -181,7 +182,8 @@ class FirmwareNode {
 
   void send_fault(std::uint8_t code) {
     app_.report_fault(protocol::FaultFrame{code, board_.dac.extra_status,
-                                           static_cast<std::uint16_t>(missed_total_ > 0xFFFF ? 0xFFFF : missed_total_), last_index_});
+                                           static_cast<std::uint16_t>(missed_total_ > 0xFFFF ? 0xFFFF : missed_total_),
+                                           last_index_});
   }
 
   FirmwareNodeOptions options_;

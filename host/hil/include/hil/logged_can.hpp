@@ -14,7 +14,8 @@ namespace hddservo::hil {
 template <hal::CanController Can>
 class LoggedCan {
  public:
-  LoggedCan(Can& can, std::string interface, hal::socketcan::CandumpLog* log) : can_(can), interface_(std::move(interface)), log_(log) {}
+  LoggedCan(Can& can, std::string interface, hal::socketcan::CandumpLog* log)
+      : can_(can), interface_(std::move(interface)), log_(log) {}
 
   hal::CanSendStatus send(const hal::CanFrame& f) {
     const auto st = can_.send(f);

@@ -16,24 +16,24 @@ namespace hddservo::hil {
 
 // Faults the plant can inject, for the firmware's fault handling tests (docs/hil.md).
 struct FaultInjection {
-  std::uint32_t drop_from = UINT32_MAX;   // do not send SAMPLE k for drop_from <= k < drop_from + drop_count
+  std::uint32_t drop_from = UINT32_MAX;  // do not send SAMPLE k for drop_from <= k < drop_from + drop_count
   std::uint32_t drop_count = 0;
-  std::uint32_t duplicate_every = 0;      // send every n-th SAMPLE twice
-  std::uint32_t malformed_every = 0;      // after every n-th SAMPLE, a 7-byte SAMPLE and an unknown function id
-  std::uint32_t stale_every = 0;          // after every n-th SAMPLE, resend SAMPLE k-1 (out of order)
+  std::uint32_t duplicate_every = 0;  // send every n-th SAMPLE twice
+  std::uint32_t malformed_every = 0;  // after every n-th SAMPLE, a 7-byte SAMPLE and an unknown function id
+  std::uint32_t stale_every = 0;      // after every n-th SAMPLE, resend SAMPLE k-1 (out of order)
 };
 
 struct PlantCounters {
   std::uint64_t samples_sent = 0;
-  std::uint64_t samples_dropped = 0;      // by fault injection
-  std::uint64_t commands = 0;             // COMMAND for the awaited index
-  std::uint64_t stale_commands = 0;       // COMMAND for another index (late, duplicate)
-  std::uint64_t malformed = 0;            // our COMMAND id with a bad payload
-  std::uint64_t other_frames = 0;         // other ids (FAULT, HEARTBEAT, other nodes)
-  std::uint64_t faults_reported = 0;      // FAULT frames from the firmware
-  std::uint64_t heartbeats = 0;           // HEARTBEAT frames from the firmware
-  std::uint64_t missing_commands = 0;     // periods applied without a COMMAND (real time: late)
-  std::uint64_t safe_zero_commands = 0;   // COMMANDs with kStatusSafeZero
+  std::uint64_t samples_dropped = 0;     // by fault injection
+  std::uint64_t commands = 0;            // COMMAND for the awaited index
+  std::uint64_t stale_commands = 0;      // COMMAND for another index (late, duplicate)
+  std::uint64_t malformed = 0;           // our COMMAND id with a bad payload
+  std::uint64_t other_frames = 0;        // other ids (FAULT, HEARTBEAT, other nodes)
+  std::uint64_t faults_reported = 0;     // FAULT frames from the firmware
+  std::uint64_t heartbeats = 0;          // HEARTBEAT frames from the firmware
+  std::uint64_t missing_commands = 0;    // periods applied without a COMMAND (real time: late)
+  std::uint64_t safe_zero_commands = 0;  // COMMANDs with kStatusSafeZero
 };
 
 template <hal::CanController Can>
@@ -62,7 +62,8 @@ class PlantNode {
     send(s);
     ++counters_.samples_sent;
     if (faults_.duplicate_every && (k % faults_.duplicate_every) == faults_.duplicate_every - 1) send(s);
-    if (faults_.stale_every && k > 0 && (k % faults_.stale_every) == faults_.stale_every - 1) send(protocol::SampleFrame{k - 1, s.adc_counts, 0});
+    if (faults_.stale_every && k > 0 && (k % faults_.stale_every) == faults_.stale_every - 1)
+      send(protocol::SampleFrame{k - 1, s.adc_counts, 0});
     if (faults_.malformed_every && (k % faults_.malformed_every) == faults_.malformed_every - 1) {
       hal::CanFrame bad{};
       bad.id = protocol::frame_id(protocol::kSampleBase, node_);

@@ -25,13 +25,15 @@ inline std::uint16_t signal_mask(const std::string& list, bool capture) {
   std::stringstream ss(list);
   std::string known;
   for (std::uint8_t i = 1; i < protocol::kSignalCount; ++i)
-    if (!capture || (protocol::kCapturableMask & (1u << i))) known += fmt::format("{}{}", known.empty() ? "" : ", ", protocol::kSignalInfo[i].name);
+    if (!capture || (protocol::kCapturableMask & (1u << i)))
+      known += fmt::format("{}{}", known.empty() ? "" : ", ", protocol::kSignalInfo[i].name);
   for (std::string name; std::getline(ss, name, ',');) {
     bool found = false;
     for (std::uint8_t i = 1; i < protocol::kSignalCount; ++i) {
       if (protocol::kSignalInfo[i].name == name) {
         if (capture && !(protocol::kCapturableMask & (1u << i)))
-          throw std::invalid_argument(fmt::format("signal '{}' cannot be captured at 10 kHz (it is formed in the background; stream it)", name));
+          throw std::invalid_argument(fmt::format(
+              "signal '{}' cannot be captured at 10 kHz (it is formed in the background; stream it)", name));
         mask = static_cast<std::uint16_t>(mask | (1u << i));
         found = true;
       }
@@ -57,7 +59,9 @@ inline double user_value(protocol::Signal s, std::int32_t raw) {
 }
 inline std::int32_t raw_value(protocol::Signal s, double user) {
   const double r = std::round(std::ldexp(user, protocol::kSignalInfo[static_cast<std::uint8_t>(s)].frac_bits));
-  if (!(r >= -2147483648.0 && r <= 2147483647.0)) throw std::invalid_argument(fmt::format("{} is outside the range of {}", user, protocol::kSignalInfo[static_cast<std::uint8_t>(s)].name));
+  if (!(r >= -2147483648.0 && r <= 2147483647.0))
+    throw std::invalid_argument(
+        fmt::format("{} is outside the range of {}", user, protocol::kSignalInfo[static_cast<std::uint8_t>(s)].name));
   return static_cast<std::int32_t>(r);
 }
 inline std::string column_name(protocol::Signal s) {
@@ -71,7 +75,8 @@ inline std::string column_name(protocol::Signal s) {
 }
 inline std::string format_value(protocol::Signal s, std::int32_t raw) {
   const auto& info = protocol::kSignalInfo[static_cast<std::uint8_t>(s)];
-  if (info.frac_bits == 0) return info.is_signed ? fmt::format("{}", raw) : fmt::format("{}", static_cast<std::uint32_t>(raw));
+  if (info.frac_bits == 0)
+    return info.is_signed ? fmt::format("{}", raw) : fmt::format("{}", static_cast<std::uint32_t>(raw));
   return fmt::format("{:.17g}", user_value(s, raw));
 }
 
@@ -112,7 +117,8 @@ inline std::string telemetry_csv(const std::vector<TelemetryRow>& rows, std::uin
 // does not fit its slot (wrong signal, wrong index byte) is an inconsistency.
 class StreamAssembler {
  public:
-  StreamAssembler(std::uint16_t mask, std::uint16_t decimation) : mask_(mask), decimation_(decimation), slots_(signals_of(mask)) {}
+  StreamAssembler(std::uint16_t mask, std::uint16_t decimation)
+      : mask_(mask), decimation_(decimation), slots_(signals_of(mask)) {}
 
   void add(const protocol::ValueFrame& f) {
     std::uint64_t u = 0;
@@ -204,7 +210,8 @@ class StreamAssembler {
 // CAPTURE frames of an upload -> the samples; every (sample, signal) pair is accounted for.
 class CaptureAssembler {
  public:
-  CaptureAssembler(std::uint16_t mask, std::uint32_t samples) : slots_(signals_of(mask)), samples_(samples), raw_(samples * slots_.size()), have_(raw_.size()) {}
+  CaptureAssembler(std::uint16_t mask, std::uint32_t samples)
+      : slots_(signals_of(mask)), samples_(samples), raw_(samples * slots_.size()), have_(raw_.size()) {}
 
   // False for a frame outside the capture or of a signal not captured (counted).
   bool add(const protocol::ValueFrame& f) {

@@ -15,11 +15,11 @@ namespace hddservo::hostlib {
 // The exit status of every host tool.
 enum class Exit : int {
   ok = 0,
-  refused = 1,     // the drive refused the request (the reason is printed)
-  bad_input = 2,   // bad arguments, bad input file, output that cannot be written
-  no_answer = 3,   // no answer from the drive / the peer went silent / no data came
-  no_can = 4,      // the CAN interface could not be opened
-  data_lost = 5,   // frames lost or inconsistent (what arrived is written, gaps empty)
+  refused = 1,    // the drive refused the request (the reason is printed)
+  bad_input = 2,  // bad arguments, bad input file, output that cannot be written
+  no_answer = 3,  // no answer from the drive / the peer went silent / no data came
+  no_can = 4,     // the CAN interface could not be opened
+  data_lost = 5,  // frames lost or inconsistent (what arrived is written, gaps empty)
 };
 constexpr int code(Exit e) { return static_cast<int>(e); }
 

@@ -18,8 +18,8 @@ struct CsvError : std::runtime_error {
 
 struct CsvTable {
   std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;   // rows[i][j]: row i, column j
-  std::vector<std::size_t> line_numbers;   // the file line of each row, for later messages
+  std::vector<std::vector<double>> rows;  // rows[i][j]: row i, column j
+  std::vector<std::size_t> line_numbers;  // the file line of each row, for later messages
 
   // Index of a column; throws CsvError naming the file and the columns present.
   std::size_t column(const std::string& name) const;

@@ -21,11 +21,11 @@ enum class BenchKind { sine, hold, step, seek };
 struct BenchScenario {
   std::string name;
   BenchKind kind = BenchKind::sine;
-  bool runout = true;            // false: the LDV view (no track, no repeatable runout)
-  double amplitude_um = 0;       // sine amplitude or step / seek length
-  double ref_freq_Hz = 0;        // the firmware's ref_freq (sine: a tone at ref_freq/2; square: a level every 1/ref_freq)
-  double dac_full_scale_V = 0;   // 0: the drive's; otherwise the driver range of both plant and firmware
-  double settle_band_um = 0;     // step / seek settling band (absolute)
+  bool runout = true;       // false: the LDV view (no track, no repeatable runout)
+  double amplitude_um = 0;  // sine amplitude or step / seek length
+  double ref_freq_Hz = 0;   // the firmware's ref_freq (sine: a tone at ref_freq/2; square: a level every 1/ref_freq)
+  double dac_full_scale_V = 0;  // 0: the drive's; otherwise the driver range of both plant and firmware
+  double settle_band_um = 0;    // step / seek settling band (absolute)
   std::string description;
 };
 
@@ -34,14 +34,14 @@ const std::vector<BenchScenario>& bench_scenarios();
 const BenchScenario& find_bench_scenario(const std::string& name);
 
 struct BenchCase {
-  int drive = 0;                     // 0: nominal; i >= 1: drive i of the population
+  int drive = 0;  // 0: nominal; i >= 1: drive i of the population
   std::uint64_t population_seed = 1;
   int population_size = 100;
-  std::string controller = "nn";     // a `controller` value as a parameter file takes it
+  std::string controller = "nn";  // a `controller` value as a parameter file takes it
   std::string scenario = "sine200";
-  std::uint64_t seed = 0;            // disturbance seed (sim::set_disturbance_seed)
+  std::uint64_t seed = 0;  // disturbance seed (sim::set_disturbance_seed)
   double duration_s = 20.0;
-  double window_s = 10.0;            // metrics over the last window_s
+  double window_s = 10.0;              // metrics over the last window_s
   std::vector<std::string> overrides;  // NAME=VALUE in user units, applied last
 };
 
@@ -50,7 +50,8 @@ sim::PlantParams bench_plant(const sim::PlantParams& nominal, const BenchCase& c
 params::ParamSet bench_params(const BenchCase& c, const params::ParamSet& base = params::default_params());
 
 // With trace, the firmware's view of every sample is kept there as well.
-WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c, std::vector<FirmwareSample>* trace = nullptr);
+WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c,
+                             std::vector<FirmwareSample>* trace = nullptr);
 
 // One CSV line (no newline) per case, fixed columns and formats, so that two runs of the same
 // case give the same bytes.

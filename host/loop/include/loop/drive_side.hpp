@@ -21,7 +21,7 @@ class DriveSide {
   DriveSide(const sim::PlantParams& params, bool computational_delay = true, double sample_period_s = 1e-4);
 
   std::uint32_t index() const { return index_; }
-  std::int16_t counts() const { return counts_; }   // sample index()
+  std::int16_t counts() const { return counts_; }  // sample index()
   bool over_range() const { return sensor_.over_range(); }
 
   // The command computed from sample index(); advances to sample index() + 1.

@@ -53,13 +53,13 @@ std::complex<double> controller_response(const LoopModel& m, double f_Hz);  // C
 double closed_loop_spectral_radius(const LoopModel& m);
 
 struct Margins {
-  bool stable = false;            // closed-loop spectral radius < 1
+  bool stable = false;  // closed-loop spectral radius < 1
   double spectral_radius = 0;
-  double crossover_Hz = 0;        // highest |L| = 1 crossing
-  double phase_margin_deg = 0;    // smallest over all |L| = 1 crossings
-  double gain_margin_dB = 0;      // smallest 1/|L| over the -180 deg crossings with |L| < 1 (inf if none)
+  double crossover_Hz = 0;      // highest |L| = 1 crossing
+  double phase_margin_deg = 0;  // smallest over all |L| = 1 crossings
+  double gain_margin_dB = 0;    // smallest 1/|L| over the -180 deg crossings with |L| < 1 (inf if none)
   double gain_margin_Hz = 0;
-  double peak_sensitivity = 0;    // Ms = max |S| up to Nyquist
+  double peak_sensitivity = 0;  // Ms = max |S| up to Nyquist
   double peak_sensitivity_Hz = 0;
 };
 // On a log grid from 1 Hz to just below Nyquist (the crossings refined by bisection).
@@ -67,7 +67,7 @@ Margins compute_margins(const LoopModel& m);
 
 // The robustness targets every shipped default must meet on the nominal drive (docs/benchmark.md).
 struct RobustnessTargets {
-  double max_peak_sensitivity = 2.0;   // Ms <= 2 (6 dB)
+  double max_peak_sensitivity = 2.0;  // Ms <= 2 (6 dB)
   double min_gain_margin_dB = 6.0;
   double min_phase_margin_deg = 30.0;
 };

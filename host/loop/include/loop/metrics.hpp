@@ -11,17 +11,17 @@
 namespace hddservo::loop {
 
 struct MetricOptions {
-  double transient_s = 0.5;      // metrics use t >= transient_s
-  double settle_band = 0.05;     // settling: |x - x_d| within this fraction of the step size
-  double static_window_s = 1e-3; // static offset: mean error over the last 1 ms of each level
+  double transient_s = 0.5;       // metrics use t >= transient_s
+  double settle_band = 0.05;      // settling: |x - x_d| within this fraction of the step size
+  double static_window_s = 1e-3;  // static offset: mean error over the last 1 ms of each level
 };
 
 struct Metrics {
-  double rms_error_um = 0;       // after the transient
+  double rms_error_um = 0;  // after the transient
   double peak_error_um = 0;
-  double rms_command_V = 0;      // control effort after the transient
+  double rms_command_V = 0;  // control effort after the transient
   double peak_command_V = 0;
-  int steps = 0;                 // square-wave edges after the transient
+  int steps = 0;  // square-wave edges after the transient
   double overshoot_pct_mean = 0, overshoot_pct_worst = 0;
   double settling_ms_mean = 0, settling_ms_worst = 0;
   int steps_not_settled = 0;
@@ -47,8 +47,8 @@ struct WindowOptions {
   double settle_hold_s = 0.002;     //   within the band for this long (a drive's settle-and-write test)
   double track_pitch_um = 0.170;    // 3-sigma PES in % of it
   double high_frequency_Hz = 3000;  // command power above this (what excites the modes)
-  double level_tail_s = 0.01;       // static offset: mean e over the last this much of each level (at most a fifth of it)
-  double u_max_V = 5.0;             // saturation: |u| at the driver range
+  double level_tail_s = 0.01;  // static offset: mean e over the last this much of each level (at most a fifth of it)
+  double u_max_V = 5.0;        // saturation: |u| at the driver range
 };
 
 struct WindowMetrics {
@@ -58,9 +58,9 @@ struct WindowMetrics {
   double rms_command_mV = 0, peak_command_mV = 0, command_hf_rms_mV = 0, saturated_pct = 0;
   int steps = 0, steps_not_settled = 0;
   double overshoot_pct_mean = 0, overshoot_pct_worst = 0, overshoot_nm_worst = 0;
-  double settling_ms_mean = 0, settling_ms_worst = 0;        // unsettled levels count as their length
+  double settling_ms_mean = 0, settling_ms_worst = 0;            // unsettled levels count as their length
   double static_offset_nm_mean = 0, static_offset_nm_worst = 0;  // |mean e| over each level's tail
-  double transient_rms_error_um = 0;                         // t in [0.5, 1] s
+  double transient_rms_error_um = 0;                             // t in [0.5, 1] s
   double final_m_hat = 0, final_sigma_hat = 0, final_phi_hat = 0, final_w_hat_norm = 0;
   double max_abs_m_hat = 0, max_abs_sigma_hat = 0, max_abs_phi_hat = 0, max_w_hat_norm = 0;
   double final_c_hat = 0, final_theta_hat = 0, max_abs_c_hat = 0, max_abs_theta_hat = 0;  // friction learning (V)

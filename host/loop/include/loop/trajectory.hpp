@@ -22,7 +22,7 @@ struct PlantSample {
   double y_um = 0;              // head position at t_k (with modes), before runout and noise
   double x_um = 0, v_um_s = 0;  // rigid body
   double z_um = 0, friction_V = 0;
-  double applied_V = 0;         // what the driver held over period k
+  double applied_V = 0;  // what the driver held over period k
 };
 
 struct FirmwareSample {

@@ -45,7 +45,7 @@ enum class ChallengeStart : std::uint8_t {
   store_failed,  // the epoch could not be read or persisted: the session stays not-ready
   no_entropy,    // no persisted epoch and no entropy: refused, begin() not called
 };
-ChallengeStart start_challenges(security::UnlockSession& session, security::NonceEpochStore& store, bool epoch_persisted,
-                                std::uint64_t entropy);
+ChallengeStart start_challenges(security::UnlockSession& session, security::NonceEpochStore& store,
+                                bool epoch_persisted, std::uint64_t entropy);
 
 }  // namespace hddservo::unlock

@@ -47,12 +47,12 @@ enum class Timestamping : std::uint8_t {
 };
 
 struct CanSocketOptions {
-  bool fd = false;               // enable CAN FD frames when the interface MTU is CANFD_MTU
-  bool require_fd = false;       // ... and throw when it is not (implies fd)
-  bool tx_confirmation = false;  // CAN_RAW_RECV_OWN_MSGS: our own frames come back flagged
-  bool loopback = true;          // CAN_RAW_LOOPBACK: other sockets on this host see our frames
-  bool error_frames = true;      // CAN_RAW_ERR_FILTER = CAN_ERR_MASK (decoded, never returned)
-  bool rx_overflow_count = true; // SO_RXQ_OVFL
+  bool fd = false;                // enable CAN FD frames when the interface MTU is CANFD_MTU
+  bool require_fd = false;        // ... and throw when it is not (implies fd)
+  bool tx_confirmation = false;   // CAN_RAW_RECV_OWN_MSGS: our own frames come back flagged
+  bool loopback = true;           // CAN_RAW_LOOPBACK: other sockets on this host see our frames
+  bool error_frames = true;       // CAN_RAW_ERR_FILTER = CAN_ERR_MASK (decoded, never returned)
+  bool rx_overflow_count = true;  // SO_RXQ_OVFL
   Timestamping timestamps = Timestamping::nanoseconds;
   int receive_buffer_bytes = 0;  // SO_RCVBUF request (the kernel doubles it); 0: system default
   int send_buffer_bytes = 0;     // SO_SNDBUF request; 0: system default
@@ -74,22 +74,22 @@ struct RxInfo {
 // The decoded content of the error frames seen so far (linux/can/error.h).
 struct ErrorDetails {
   CanErrorState state = CanErrorState::active;
-  std::uint32_t last_error_class = 0;     // CAN_ERR_* class bits of the last error frame
-  std::uint8_t controller_status = 0;     // data[1] of the last CAN_ERR_CRTL frame
-  std::uint8_t protocol_error_type = 0;   // data[2] of the last CAN_ERR_PROT frame
-  std::uint8_t protocol_error_location = 0;  // data[3] of the last CAN_ERR_PROT frame
-  bool error_counters_valid = false;      // the last frame carried CAN_ERR_CNT
-  std::uint8_t tx_error_counter = 0;      // data[6]
-  std::uint8_t rx_error_counter = 0;      // data[7]
-  std::uint32_t bus_off_events = 0;       // CAN_ERR_BUSOFF frames
-  std::uint32_t restarts = 0;             // CAN_ERR_RESTARTED frames
-  std::uint32_t bus_off_recoveries = 0;   // bus-off left without a RESTARTED frame (BusOffExit)
-  std::int64_t bus_off_since_ns = 0;      // steady clock when the last BUSOFF frame was decoded
+  std::uint32_t last_error_class = 0;         // CAN_ERR_* class bits of the last error frame
+  std::uint8_t controller_status = 0;         // data[1] of the last CAN_ERR_CRTL frame
+  std::uint8_t protocol_error_type = 0;       // data[2] of the last CAN_ERR_PROT frame
+  std::uint8_t protocol_error_location = 0;   // data[3] of the last CAN_ERR_PROT frame
+  bool error_counters_valid = false;          // the last frame carried CAN_ERR_CNT
+  std::uint8_t tx_error_counter = 0;          // data[6]
+  std::uint8_t rx_error_counter = 0;          // data[7]
+  std::uint32_t bus_off_events = 0;           // CAN_ERR_BUSOFF frames
+  std::uint32_t restarts = 0;                 // CAN_ERR_RESTARTED frames
+  std::uint32_t bus_off_recoveries = 0;       // bus-off left without a RESTARTED frame (BusOffExit)
+  std::int64_t bus_off_since_ns = 0;          // steady clock when the last BUSOFF frame was decoded
   std::uint32_t controller_rx_overflows = 0;  // CAN_ERR_CRTL_RX_OVERFLOW (also in rx_overruns)
   std::uint32_t controller_tx_overflows = 0;  // CAN_ERR_CRTL_TX_OVERFLOW (also in tx_dropped)
-  std::uint32_t bus_errors = 0;           // CAN_ERR_PROT / CAN_ERR_BUSERROR / CAN_ERR_ACK frames
-  std::uint32_t lost_arbitration = 0;     // CAN_ERR_LOSTARB frames
-  std::uint32_t tx_timeouts = 0;          // CAN_ERR_TX_TIMEOUT frames
+  std::uint32_t bus_errors = 0;               // CAN_ERR_PROT / CAN_ERR_BUSERROR / CAN_ERR_ACK frames
+  std::uint32_t lost_arbitration = 0;         // CAN_ERR_LOSTARB frames
+  std::uint32_t tx_timeouts = 0;              // CAN_ERR_TX_TIMEOUT frames
 };
 
 // Applies one error frame (can_id with CAN_ERR_FLAG and the class bits, 8 data bytes) to the

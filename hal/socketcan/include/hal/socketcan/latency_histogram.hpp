@@ -18,10 +18,10 @@ namespace hddservo::hal::socketcan {
 
 class LatencyHistogram {
  public:
-  static constexpr std::int64_t kMin_ns = 1'000;          // 1 us: below is underflow
-  static constexpr std::int64_t kMax_ns = 100'000'000;    // 100 ms: at or above is overflow
-  static constexpr int kSubBins = 32;                     // per octave
-  static constexpr int kOctaves = 17;                     // 1 us * 2^17 = 131 ms > 100 ms
+  static constexpr std::int64_t kMin_ns = 1'000;        // 1 us: below is underflow
+  static constexpr std::int64_t kMax_ns = 100'000'000;  // 100 ms: at or above is overflow
+  static constexpr int kSubBins = 32;                   // per octave
+  static constexpr int kOctaves = 17;                   // 1 us * 2^17 = 131 ms > 100 ms
   static constexpr int kBins = kOctaves * kSubBins;
 
   void record(std::chrono::nanoseconds latency) noexcept { record_ns(latency.count()); }

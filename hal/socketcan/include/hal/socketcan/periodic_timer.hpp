@@ -69,7 +69,7 @@ class BasicPeriodicTimer {
   // stands for.
   std::uint64_t tick() const { return tick_; }
   std::uint64_t wakeups() const { return wakeups_; }
-  std::uint64_t deadline_misses() const { return misses_; }  // wake-ups that lost >= 1 deadline
+  std::uint64_t deadline_misses() const { return misses_; }   // wake-ups that lost >= 1 deadline
   std::uint64_t skipped_periods() const { return skipped_; }  // deadlines lost in all
   std::int64_t max_lateness_ns() const { return max_late_ns_; }
   std::int64_t start_ns() const { return start_ns_; }
@@ -94,10 +94,10 @@ static_assert(PeriodicTimer::kPeriod_ns == 100000);
 
 // What try_realtime() managed. Nothing here fails a program: an unprivileged run reports.
 struct RealtimeReport {
-  bool fifo = false;          // SCHED_FIFO set on the calling thread
-  int priority = 0;           // its priority when set
-  std::string fifo_error;     // why not, e.g. "pthread_setschedparam(SCHED_FIFO, 80): Operation not permitted"
-  bool memory_locked = false; // mlockall(MCL_CURRENT | MCL_FUTURE) succeeded
+  bool fifo = false;           // SCHED_FIFO set on the calling thread
+  int priority = 0;            // its priority when set
+  std::string fifo_error;      // why not, e.g. "pthread_setschedparam(SCHED_FIFO, 80): Operation not permitted"
+  bool memory_locked = false;  // mlockall(MCL_CURRENT | MCL_FUTURE) succeeded
   std::string mlock_error;
   std::string summary() const;  // one line
 };
