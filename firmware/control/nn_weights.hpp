@@ -6,10 +6,11 @@
 // The leakage of (18), W^ <- (1 - a) W^ with a = T gamma sigma_w the same for every weight, is then
 // one product per sample, c <- c (1 - a), instead of one per weight; when c drops below 1/2 it is
 // doubled and every V_ij halved (floor: a weight that is only leaking decays to exactly 0, as the
-// twin's does; n halvings at once when a > 1/2). The increment T gamma |r| S_ij is added to V_ij divided by c (times g
-// = 1/c, kept beside c). A weight therefore costs, per node and sample, the dot-product term and the increment: two
-// 32x16 products (three MULS on ARMv6-M), no 64-bit arithmetic. Resolution: 1 LSB of V is c 2^-28 V <= 3.7e-9 V (the
-// DAC LSB is 1.5e-4 V); W^_ij saturates at c 2^2 >= 2 V (the increments are >= 0, so only upwards).
+// twin's does; n halvings at once when a > 1/2). The increment T gamma |r| S_ij is added to V_ij divided by c (times g = 1/c, kept
+// beside c). A weight therefore costs, per node and sample, the dot-product term and the
+// increment: two 32x16 products (three MULS on ARMv6-M), no 64-bit arithmetic. Resolution: 1 LSB
+// of V is c 2^-28 V <= 3.7e-9 V (the DAC LSB is 1.5e-4 V); W^_ij saturates at c 2^2 >= 2 V (the
+// increments are >= 0, so only upwards).
 //
 // Per sample the caller (adaptive_nn.hpp) prepares, per row i of the grid, gx_i and the increment
 // mantissa q_i < 2^17 with its shift s_i in [1, 31] (T gamma |r| gx_i g 2^n, normalised), the

@@ -1,7 +1,6 @@
 // The CAN edge of the parameter service (protocol/param_frames.hpp): one request frame in, one
-// response frame out (drive layer: above app/ and the HAL's value types). Used by every drive build -
-// ServoApp::service() on the MCUs and FirmwareNode (servo-fw) on Linux - so both answer byte for byte alike. Background
-// context only.
+// response frame out (drive layer: above app/ and the HAL's value types). Used by every drive build - ServoApp::service() on the MCUs and FirmwareNode
+// (servo-fw) on Linux - so both answer byte for byte alike. Background context only.
 #pragma once
 
 #include <cstdint>

@@ -5,12 +5,9 @@
 //
 //   request                                   response (byte 0 = command | 0x80, byte 1 = seq, byte 2 = status)
 //   01 GET_INFO  seq                          81 seq st count(u8) generation(u32)
-//   03 STATE     seq which                    83 seq st arg data              which 0: arg = StateFlags, data =
-//   generation
-//                                                                             (32: the lock's key is the published
-//                                                                             development key) which 1: arg =
-//                                                                             LoadStatus at boot (FF: no storage), data
-//                                                                             = its generation
+//   03 STATE     seq which                    83 seq st arg data              which 0: arg = StateFlags, data = generation
+//                                                                             (32: the lock's key is the published development key)
+//                                                                             which 1: arg = LoadStatus at boot (FF: no storage), data = its generation
 //   02 DESCRIBE  seq index field              82 seq st index data(4)        field: see DescribeField
 //   10 READ      seq id which(0 act, 1 stg)   90 seq st id value(i32)
 //   11 WRITE     seq id value(i32) 00         91 seq st id value(i32)        stages; the active set is untouched
@@ -18,16 +15,12 @@
 //   13 ROLLBACK  seq                          93 seq st 00 generation(u32)   back to the set before the last commit
 //   14 DISCARD   seq                          94 seq st 00 generation(u32)   staged := active
 //   15 SAVE      seq                          95 seq st slot generation(u32)  the active set into non-volatile storage
-//                                             failed: st 04 wrong_state, arg = SaveStatus (FF: no storage), data =
-//                                             FlashStatus
-//   16 LOAD      seq                          96 seq st load generation(u32)  staged := the stored set; COMMIT applies
-//   it
-//                                             load = LoadStatus (0/1 slot A/B); nothing loadable: st 04, staged
-//                                             untouched
-//   17 DEFAULTS  seq                          97 seq st 00 generation(u32)   staged := the table defaults; COMMIT
-//   applies it 20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1
-//   run, 2 reset) anything else                             80 seq 06 (malformed)          so a host newer than the
-//   drive is told
+//                                             failed: st 04 wrong_state, arg = SaveStatus (FF: no storage), data = FlashStatus
+//   16 LOAD      seq                          96 seq st load generation(u32)  staged := the stored set; COMMIT applies it
+//                                             load = LoadStatus (0/1 slot A/B); nothing loadable: st 04, staged untouched
+//   17 DEFAULTS  seq                          97 seq st 00 generation(u32)   staged := the table defaults; COMMIT applies it
+//   20 MODE      seq what value               a0 seq st what value ...       what: 1 adaptation (0 freeze, 1 run, 2 reset)
+//   anything else                             80 seq 06 (malformed)          so a host newer than the drive is told
 //
 // e.g. stage nn_lambda (id 20) = 600.0 (Q16: 0x02580000) and commit it on node 1:
 //   cansend vcan0 601#1101140000580200 ; cansend vcan0 601#1202

@@ -1,8 +1,8 @@
 // Telemetry and capture over CAN (docs/telemetry.md): the signals, the frames and the commands.
 //
 //   id            dir          len  frame        rate                         content
-//   0x380 + node  fw -> host     8  TELEMETRY    per decimated sample, 1+S    seq u16, signal u8, index low byte, value
-//   i32 0x480 + node  fw -> host     8  CAPTURE      on upload request            sample u16, signal u8, 00, value i32
+//   0x380 + node  fw -> host     8  TELEMETRY    per decimated sample, 1+S    seq u16, signal u8, index low byte, value i32
+//   0x480 + node  fw -> host     8  CAPTURE      on upload request            sample u16, signal u8, 00, value i32
 //
 // Both carry one 32-bit value of one signal; byte 2 names the signal (a DBC multiplexer), so every
 // frame is self-describing. TELEMETRY: per decimated sample k a group of 1 + S frames, the sample

@@ -4,10 +4,8 @@
 // below are reserved for security). docs/security.md has the sequence and the rationale.
 //
 //   id            dir          len  frame             content
-//   0x600 + node  host -> fw     8  SECURITY_REQUEST  [0] command (0x50 challenge, 0x51 lock, 0x52 status), [1]
-//   purpose,
-//                                                     zero padded (the DBC's length; 1-2 bytes are accepted too:
-//                                                     cansend 601#51)
+//   0x600 + node  host -> fw     8  SECURITY_REQUEST  [0] command (0x50 challenge, 0x51 lock, 0x52 status), [1] purpose,
+//                                                     zero padded (the DBC's length; 1-2 bytes are accepted too: cansend 601#51)
 //   0x580 + node  fw -> host     8  SECURITY_ACK      command echo (0x53 for a response), status, detail, counters
 //   0x280 + node  fw -> host     8  CHALLENGE         the 64-bit challenge
 //   0x680 + node  host -> fw     8  UNLOCK_RESPONSE   the 64-bit SipHash-2-4 tag

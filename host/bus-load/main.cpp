@@ -1,9 +1,9 @@
 // can-bus-load: bus load of this project's HIL traffic (or any table) on classic CAN and CAN FD,
 // with worst-case bit stuffing. Formulas and sources: bus_load.hpp, docs/socketcan.md.
 //
-//   can-bus-load                                   # 1 node, SAMPLE+COMMAND at 10 kHz, HEARTBEAT, servoctl stream's
-//   default can-bus-load --nodes 2 --data-rate 8M --telemetry-signals 4 --telemetry-decimation 10 can-bus-load --no-hil
-//   --frame PARAM:8:100 --frame BULK:64:2000:ext --markdown
+//   can-bus-load                                   # 1 node, SAMPLE+COMMAND at 10 kHz, HEARTBEAT, servoctl stream's default
+//   can-bus-load --nodes 2 --data-rate 8M --telemetry-signals 4 --telemetry-decimation 10
+//   can-bus-load --no-hil --frame PARAM:8:100 --frame BULK:64:2000:ext --markdown
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 

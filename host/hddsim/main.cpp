@@ -1,10 +1,10 @@
 // hddsim: the drive simulator from the command line. --plant takes a preset (hdd, classic) or a
 // plant file everywhere.
 //   hddsim replay      --plant hdd --input u.csv --out y.csv [--period-s 1e-4]
-//   hddsim frf         --plant hdd --amplitude-v 0.002 --fmin-hz 10 --fmax-hz 20000 --points 60 --out frf.csv [--png
-//   frf.png] hddsim hysteresis  --plant classic --out fig3.csv [--png fig3.png] hddsim closed-loop --plant hdd
-//   --controller nn --scenario sine200 [--out fw.csv] hddsim bench-case --controller pid --scenario track [--drive 17]
-//   [--seed 3]
+//   hddsim frf         --plant hdd --amplitude-v 0.002 --fmin-hz 10 --fmax-hz 20000 --points 60 --out frf.csv [--png frf.png]
+//   hddsim hysteresis  --plant classic --out fig3.csv [--png fig3.png]
+//   hddsim closed-loop --plant hdd --controller nn --scenario sine200 [--out fw.csv]
+//   hddsim bench-case --controller pid --scenario track [--drive 17] [--seed 3]
 // Exit status: hostlib/cli.hpp (0 ok, 2 bad input or arguments).
 #include <CLI/CLI.hpp>
 

@@ -3,8 +3,7 @@
 //
 //   servo-fw [--bus vcan0] [--node 1] [--params gains.toml] [--controller nn] [--scenario sine200]
 //            [--hold-ms 500] [--peer-timeout-s 2] [--out fw.csv]
-//            [--key-file drive.key | --dev-key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] |
-//            [--no-write-lock]
+//            [--key-file drive.key | --dev-key] [--device-id N] [--epoch-file F] [--unlock-timeout-s 30] | [--no-write-lock]
 //            [--flash params.flash]
 //
 // Parameter writes, commits and mode changes need an unlock (docs/security.md): the drive's key

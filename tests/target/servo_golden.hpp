@@ -15,8 +15,7 @@
 namespace servo_golden {
 
 // Stages the default parameter set with the scenario's reference and the controller
-// (0 off, 1 PID, 2 adaptive NN, 3 PID + feedforward, 4 PID + DOB); the first step() takes it. False if the set is
-// refused.
+// (0 off, 1 PID, 2 adaptive NN, 3 PID + feedforward, 4 PID + DOB); the first step() takes it. False if the set is refused.
 inline bool configure(hddservo::app::ServoLoop& loop, int controller, std::string_view scenario) {
   const std::optional<hddservo::params::Scenario> s = hddservo::params::scenario_from_name(scenario);
   if (!s || controller < 0 || controller > 4) return false;

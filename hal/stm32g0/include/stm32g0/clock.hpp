@@ -1,8 +1,8 @@
 // STM32G0B1 clock tree at register level (RM0444 chapter 5), over register blocks passed in: the
 // firmware passes the RCC/FLASH addresses (chip.cpp), the host tests structs in RAM
 // (tests/mcu_drivers/test_clock.cpp). The PLL runs from HSI16 by default (G0B1::kPllSource): the
-// NUCLEO-G0B1RE has no HSE crystal fitted. Every ready flag is polled with a bound; the first one that does not come up
-// is returned (run_firmware() then goes to the safe state and keeps the code in g_bringup).
+// NUCLEO-G0B1RE has no HSE crystal fitted. Every ready flag is polled with a bound; the first one that does not come up is
+// returned (run_firmware() then goes to the safe state and keeps the code in g_bringup).
 #pragma once
 
 #include <cstdint>
