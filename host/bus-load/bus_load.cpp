@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "hostlib/number.hpp"
+
 namespace hddservo::busload {
 
 namespace {
@@ -153,14 +155,10 @@ std::vector<TrafficEntry> hil_traffic(int nodes, double sample_rate, double hear
 
 double parse_rate(const std::string& text) {
   if (text.empty()) throw std::invalid_argument("empty bit rate");
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw std::invalid_argument("bad bit rate '" + text + "'");
-  }
-  std::string unit = text.substr(used);
+  const auto number = hostlib::parse_leading_number(text);
+  if (!number) throw std::invalid_argument("bad bit rate '" + text + "'");
+  const double v = number->value;
+  std::string unit = text.substr(number->length);
   double scale = 1;
   if (unit == "k" || unit == "K")
     scale = 1e3;

@@ -2,15 +2,17 @@
 // with worst-case bit stuffing. Formulas and sources: bus_load.hpp, docs/socketcan.md.
 //
 //   can-bus-load                                   # 1 node, SAMPLE+COMMAND at 10 kHz, HEARTBEAT, servoctl stream's default
-//   can-bus-load --nodes 2 --data-rate 8M --telemetry-signals 4 --telemetry-decimation 10
+//   can-bus-load --nodes 2 --data-bit-rate 8M --telemetry-signals 4 --telemetry-decimation 10
 //   can-bus-load --no-hil --frame PARAM:8:100 --frame BULK:64:2000:ext --markdown
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "bus_load.hpp"
 #include "hostlib/cli.hpp"
+#include "hostlib/number.hpp"
 
 namespace bl = hddservo::busload;
 
@@ -23,9 +25,13 @@ int main(int argc, char** argv) {
   std::string nominal = "1M", data = "5M", stuffing = "worst";
   bool markdown = false, no_hil = false;
   std::vector<std::string> frames;
-  app.add_option("--nodes", nodes, "drives sharing the bus (1..15)")->capture_default_str();
-  app.add_option("--sample-rate", sample_rate, "SAMPLE and COMMAND rate per node, Hz")->capture_default_str();
-  app.add_option("--heartbeat-rate", heartbeat_rate, "HEARTBEAT rate per node, Hz")->capture_default_str();
+  app.add_option("--nodes", nodes, "drives sharing the bus")->check(CLI::Range(1, 15))->capture_default_str();
+  app.add_option("--sample-rate-hz", sample_rate, "SAMPLE and COMMAND rate per node, Hz")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--heartbeat-rate-hz", heartbeat_rate, "HEARTBEAT rate per node, Hz")
+      ->check(CLI::Range(0.0, 1e4))
+      ->capture_default_str();
   app.add_option("--telemetry-signals", telemetry_signals,
                  "signals streamed per node (TELEMETRY 0x380+n, 8-byte frames: 1 + signals per group; 0: none)")
       ->check(CLI::Range(0, 10))
@@ -33,12 +39,14 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry-decimation", telemetry_decimation, "a telemetry group every Nth sample")
       ->check(CLI::Range(1, 65535))
       ->capture_default_str();
-  app.add_option("--nominal-rate", nominal, "nominal (arbitration) bit rate, e.g. 500k, 1M")->capture_default_str();
-  app.add_option("--data-rate", data, "CAN FD data-phase bit rate, e.g. 2M, 5M, 8M")->capture_default_str();
+  app.add_option("--nominal-bit-rate", nominal, "nominal (arbitration) bit rate, bit/s with a k or M suffix: 500k, 1M")
+      ->capture_default_str();
+  app.add_option("--data-bit-rate", data, "CAN FD data-phase bit rate, bit/s with a k or M suffix: 2M, 5M, 8M")
+      ->capture_default_str();
   app.add_option("--stuffing", stuffing, "dynamic bit stuffing: worst or none")
       ->check(CLI::IsMember({"worst", "none"}))
       ->capture_default_str();
-  app.add_option("--target-load", target, "design limit for the required FD data rate, percent")
+  app.add_option("--target-load-percent", target, "design limit for the required FD data rate, percent")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
   app.add_option("--frame", frames, "extra traffic NAME:BYTES:RATE_HZ[:ext] (repeatable)");
@@ -58,8 +66,14 @@ int main(int argc, char** argv) {
       bl::TrafficEntry e;
       e.name = parts[0];
       e.id = parts.size() == 4 ? "(29-bit)" : "";
-      e.payload = std::stoi(parts[1]);
-      e.rate_hz = std::stod(parts[2]);
+      const auto bytes = hddservo::hostlib::parse_number(parts[1]);
+      if (!bytes || *bytes != std::floor(*bytes) || *bytes < 0 || *bytes > 64)
+        throw std::invalid_argument("--frame '" + spec + "': BYTES '" + parts[1] + "' is not a payload length 0..64");
+      const auto rate_hz = hddservo::hostlib::parse_number(parts[2]);
+      if (!rate_hz || !(*rate_hz > 0) || !std::isfinite(*rate_hz))
+        throw std::invalid_argument("--frame '" + spec + "': RATE_HZ '" + parts[2] + "' is not a rate above 0 Hz");
+      e.payload = static_cast<int>(*bytes);
+      e.rate_hz = *rate_hz;
       e.extended = parts.size() == 4;
       traffic.push_back(e);
     }

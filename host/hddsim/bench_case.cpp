@@ -3,9 +3,10 @@
 //   hddsim bench-case --controller pid --scenario track [--drive 17 --population-seed 1] [--seed 3]
 //                     [--duration-s 20 --window-s 10] [--set pid_kp=0.03] [--header]
 //   hddsim bench-case --list-scenarios
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <memory>
@@ -15,7 +16,6 @@
 #include "commands.hpp"
 #include "hostlib/csv.hpp"
 #include "hostlib/output_file.hpp"
-#include <fmt/format.h>
 
 #include "loop/bench.hpp"
 #include "loop/margins.hpp"
@@ -34,7 +34,7 @@ struct BenchCaseOptions {
 int run_bench_case(const BenchCaseOptions& o) {
   using namespace hddservo;
   if (o.list) {
-    for (const auto& s : loop::bench_scenarios()) std::printf("%s\t%s\n", s.name.c_str(), s.description.c_str());
+    for (const auto& s : loop::bench_scenarios()) fmt::print("{}\t{}\n", s.name, s.description);
     return 0;
   }
   const sim::PlantParams nominal = o.plant.find('/') == std::string::npos && o.plant.find(".toml") == std::string::npos
@@ -43,8 +43,8 @@ int run_bench_case(const BenchCaseOptions& o) {
   std::vector<loop::FirmwareSample> trace;
   const loop::WindowMetrics m = loop::run_bench_case(nominal, o.c, o.trace.empty() ? nullptr : &trace);
   if (!o.trace.empty()) hostlib::write_file_atomically(o.trace, loop::firmware_csv(trace));
-  if (o.header) std::printf("%s\n", loop::bench_csv_header().c_str());
-  std::printf("%s\n", loop::bench_csv_row(m).c_str());
+  if (o.header) fmt::print("{}\n", loop::bench_csv_header());
+  fmt::print("{}\n", loop::bench_csv_row(m));
   return 0;
 }
 
@@ -104,13 +104,12 @@ int run_bench_margins(const BenchMarginsOptions& o) {
   const loop::LoopModel model = loop::loop_model(nominal, set, nn);
   const loop::Margins m = loop::compute_margins(model);
   if (o.header)
-    std::printf(
-        "crossover_Hz,phase_margin_deg,gain_margin_dB,gain_margin_Hz,peak_sensitivity,peak_sensitivity_dB,peak_"
-        "sensitivity_Hz,"
-        "stable,spectral_radius,meets_targets\n");
-  std::printf("%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%d,%.6f,%d\n", m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB,
-              m.gain_margin_Hz, m.peak_sensitivity, 20 * std::log10(m.peak_sensitivity), m.peak_sensitivity_Hz,
-              m.stable, m.spectral_radius, loop::meets(m));
+    fmt::print(
+        "crossover_Hz,phase_margin_deg,gain_margin_dB,gain_margin_Hz,peak_sensitivity,peak_sensitivity_dB,"
+        "peak_sensitivity_Hz,stable,spectral_radius,meets_targets\n");
+  fmt::print("{:.4g},{:.4g},{:.4g},{:.4g},{:.4g},{:.4g},{:.4g},{:d},{:.6f},{:d}\n", m.crossover_Hz, m.phase_margin_deg,
+             m.gain_margin_dB, m.gain_margin_Hz, m.peak_sensitivity, 20 * std::log10(m.peak_sensitivity),
+             m.peak_sensitivity_Hz, static_cast<int>(m.stable), m.spectral_radius, static_cast<int>(loop::meets(m)));
   if (!o.bode.empty()) {
     std::string text = "f_Hz,loop_gain_dB,loop_phase_deg,sensitivity_dB,plant_gain_dB,controller_gain_dB\n";
     for (int i = 0; i < 400; ++i) {

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "hil/telemetry_client.hpp"
+#include "hostlib/number.hpp"
 #include "hostlib/output_file.hpp"
 #include "telemetry_cli.hpp"
 
@@ -23,16 +24,9 @@ struct TriggerSpec {
 };
 
 double parse_number(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(v))
-    throw std::invalid_argument(fmt::format("{}: '{}' is not a number", what, text));
-  return v;
+  const std::optional<double> v = hostlib::parse_number(text);
+  if (!v || !std::isfinite(*v)) throw std::invalid_argument(fmt::format("{}: '{}' is not a number", what, text));
+  return *v;
 }
 
 // now | step[:LEVEL_um] | rising:SIGNAL:LEVEL | falling:SIGNAL:LEVEL

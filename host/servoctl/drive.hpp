@@ -14,6 +14,7 @@
 
 #include "hal/socketcan/can_socket.hpp"
 #include "hostlib/cli.hpp"
+#include "hostlib/number.hpp"
 #include "hostlib/param_units.hpp"
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
@@ -193,19 +194,13 @@ inline std::int32_t parse_value(const Drive::Param& p, const std::string& text) 
   const auto i = local_index(p);
   if ((p.flags & params::kFlagEnum) && i)
     if (const auto e = hostlib::enum_value(*i, text)) return raw_value(p, *e);
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size()) {
+  const std::optional<double> v = hostlib::parse_number(text);
+  if (!v) {
     if ((p.flags & params::kFlagEnum) && i)
       throw std::invalid_argument(fmt::format("{}: '{}' is not one of its choices ({}, or their numbers)", p.name, text,
                                               hostlib::enum_choices(*i)));
     throw std::invalid_argument(fmt::format("{}: '{}' is not a number", p.name, text));
   }
-  return raw_value(p, v);
+  return raw_value(p, *v);
 }
 }  // namespace servoctl

@@ -13,4 +13,5 @@ add_test(NAME host.tool_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_cli.sh ${CMAKE_CURRENT_BINARY_DIR}/tool_cli $<TARGET_FILE:hddsim>
                  $<TARGET_FILE:servoctl> $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant> $<TARGET_FILE:servo-report>
                  $<TARGET_FILE:servo-replay> $<TARGET_FILE:can-bus-load> $<TARGET_FILE:servo-unlock-response>)
-set_tests_properties(host.tool_cli PROPERTIES LABELS host TIMEOUT 300)
+# ~60 tool runs under ASan: 230 s on a loaded 2-core machine.
+set_tests_properties(host.tool_cli PROPERTIES LABELS host TIMEOUT 900)

@@ -13,6 +13,7 @@
 #include "app/servo_loop.hpp"
 #include "hostlib/cli.hpp"
 #include "hostlib/csv.hpp"
+#include "hostlib/number.hpp"
 #include "hostlib/output_file.hpp"
 #include "hostlib/param_file.hpp"
 #include "hostlib/param_units.hpp"
@@ -87,6 +88,21 @@ TEST(Csv, BadRowsNameTheirLine) {
   const auto t = hostlib::parse_csv("# recorded 2026-12-13\nadc_counts\n\n5\n-7\n", "in.csv");
   ASSERT_EQ(t.rows.size(), 2u);
   EXPECT_EQ(t.line_numbers[1], 5u);
+}
+
+// One reading of a number for every tool (hostlib/number.hpp): servoctl's values, can-bus-load's
+// rates, CSV fields and parameter files all go through it.
+TEST(Numbers, OneReadingForEveryTool) {
+  EXPECT_EQ(hostlib::parse_number("2.5e-3"), 2.5e-3);
+  EXPECT_EQ(hostlib::parse_number("+7"), 7.0);  // as spreadsheets write it
+  EXPECT_EQ(hostlib::parse_number("-0.25"), -0.25);
+  for (const char* bad : {"", " 1", "1 ", "++1", "+-1", "1.5.2", "0x10", "1e999", "one", "+"})
+    EXPECT_FALSE(hostlib::parse_number(bad).has_value()) << "'" << bad << "'";
+  const auto rate = hostlib::parse_leading_number("500k");
+  ASSERT_TRUE(rate.has_value());
+  EXPECT_EQ(rate->value, 500.0);
+  EXPECT_EQ(rate->length, 3u);
+  EXPECT_FALSE(hostlib::parse_leading_number("k500").has_value());
 }
 
 TEST(Replay, IsBitExactWithServoLoopAndRejectsFractionalCounts) {

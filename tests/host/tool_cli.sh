@@ -117,6 +117,14 @@ expect 2 "neither a preset (classic, hdd) nor a plant file" "hddsim: unknown pre
 # far as the missing interface (4), not a plant error (2).
 expect 4 "" "copied hil-plant --plant hdd: preset found, then no CAN" -- copied/hil-plant --plant hdd --bus hddservo_none0
 
+# --- can-bus-load: flags with units, --frame fields checked -----------------------------------------
+expect 0 "CAN FD" "can-bus-load with unit-named flags" -- "$busload" --sample-rate-hz 5000 --heartbeat-rate-hz 10 --data-bit-rate 8M --target-load-percent 80
+expect 2 "" "can-bus-load: the unitless --sample-rate is gone" -- "$busload" --sample-rate 5000
+expect 2 "BYTES 'x8'" "can-bus-load: --frame BYTES not a number" -- "$busload" --frame PARAM:x8:100
+expect 2 "payload length 0..64" "can-bus-load: --frame BYTES over 64" -- "$busload" --frame PARAM:65:100
+expect 2 "RATE_HZ '-5'" "can-bus-load: --frame rate not above 0" -- "$busload" --frame PARAM:8:-5
+expect 2 "bad bit rate unit" "can-bus-load: bit rate with a bad unit" -- "$busload" --data-bit-rate 5G
+
 # --- No CAN: 4 -------------------------------------------------------------------------------------
 expect 4 "hddservo_none0" "servoctl: no such interface" -- "$servoctl" --bus hddservo_none0 list
 expect 4 "hddservo_none0" "servoctl stream: no such interface" -- "$servoctl" --bus hddservo_none0 stream --out s.csv

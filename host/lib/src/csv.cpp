@@ -1,8 +1,9 @@
 #include "hostlib/csv.hpp"
 
+#include "hostlib/number.hpp"
+
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -81,13 +82,11 @@ CsvTable parse_csv(const std::string& text, const std::string& source_name) {
     std::vector<double> row(fields.size());
     for (std::size_t j = 0; j < fields.size(); ++j) {
       const auto f = fields[j];
-      // from_chars takes no leading '+' (spreadsheets write one)
-      const std::string_view number = f.size() > 1 && f.front() == '+' && f[1] != '-' && f[1] != '+' ? f.substr(1) : f;
-      double v = 0;
-      const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
-      if (number.empty() || ec != std::errc() || end != number.data() + number.size())
+      const std::optional<double> parsed = parse_number(f);
+      if (!parsed)
         throw CsvError(
             fmt::format("{}:{}: column '{}': '{}' is not a number", source_name, line_number, table.columns[j], f));
+      const double v = *parsed;
       if (!std::isfinite(v))
         throw CsvError(
             fmt::format("{}:{}: column '{}': '{}' is not finite", source_name, line_number, table.columns[j], f));

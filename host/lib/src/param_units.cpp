@@ -1,9 +1,10 @@
 #include "hostlib/param_units.hpp"
 
+#include "hostlib/number.hpp"
+
 #include <fmt/format.h>
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <algorithm>
 #include <utility>
@@ -91,14 +92,13 @@ RawOrError parse_user_value(std::size_t index, std::string_view text) {
   const auto& p = info(index);
   if (p.flags & params::kFlagEnum)
     if (const auto e = enum_value(index, text)) return {*e, {}};
-  double v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+  const std::optional<double> v = parse_number(text);
+  if (!v) {
     if (p.flags & params::kFlagEnum)
       return {std::nullopt, fmt::format("{}: '{}' is not one of its choices ({})", p.name, text, enum_choices(index))};
     return {std::nullopt, fmt::format("{}: '{}' is not a number", p.name, text)};
   }
-  return from_user(index, v);
+  return from_user(index, *v);
 }
 
 std::string format_value(std::size_t index, std::int32_t raw) {

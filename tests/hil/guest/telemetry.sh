@@ -2,7 +2,8 @@
 # it (lockstep); the CSV values must be the firmware's own record (servo-fw --out) for the
 # same sample index: e, x, x_d, u, faults, generation exactly (same 17-digit text), m_hat to
 # the telemetry's resolution (high word of Q64<83>: 2^-51 V s^2/um; phi_hat, streamed before,
-# is 0 since the learning law of issue 11 no longer adapts it).
+# is 0 since the learning law of issue 11 no longer adapts it); and a stream whose reader stalls
+# ends with exit 5 (data lost) and the loss counted.
 set -u
 failures=0
 ok() { echo "ok:   $*"; }
@@ -10,7 +11,7 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 mkdir -p out
 ./servo-fw --dev-key --scenario step5 --controller nn --out out/fw.csv 2>out/fw.log &
 fw=$!
-./hil-plant --plant hdd --duration-s 6 2>out/plant.log &
+./hil-plant --plant hdd --duration-s 9 2>out/plant.log &
 plant=$!
 sleep 1
 # Bad input first: refused with the reason, nothing started.
@@ -27,6 +28,16 @@ sleep 1
 
 ./servoctl stream --out out/stream.csv --signals e,x,x_d,u,m_hat,faults,generation --decimation 25 --duration-s 1.5 2>out/stream.log; s=$?
 [ $s -eq 0 ] && ok "stream: $(tail -1 out/stream.log)" || { fail "stream exit $s"; cat out/stream.log; }
+# Data lost (exit 5): the host stops reading (SIGSTOP) while the drive streams, so its socket's
+# receive queue overflows; what arrived is written and the loss is counted, never hidden.
+./servoctl stream --out out/lossy.csv --signals e,x,x_d,u,m_hat,faults,generation --decimation 25 --duration-s 2.5 2>out/lossy.log &
+lossy=$!
+sleep 0.5
+kill -STOP $lossy; sleep 1.5; kill -CONT $lossy
+wait $lossy; s=$?
+lost=$(sed -n 's/.*frames received, \([0-9]*\) lost.*/\1/p' out/lossy.log)
+[ $s -eq 5 ] && [ "${lost:-0}" -gt 0 ] && [ -s out/lossy.csv ] && ok "stream with a stalled reader: exit 5, $(tail -1 out/lossy.log)" \
+  || { fail "stream with a stalled reader: exit $s, expected 5 with frames lost"; cat out/lossy.log; }
 ./servoctl capture --out out/capture.csv --signals e,x_d,u --samples 2000 --trigger step:1 --wait-s 30 2>out/capture.log; s=$?
 [ $s -eq 0 ] && ok "capture: $(tail -1 out/capture.log)" || { fail "capture exit $s"; cat out/capture.log; }
 grep -q "uploaded 2000/2000" out/capture.log && grep -q "armed: 2000 samples" out/capture.log && ok "capture progress on stderr" || fail "capture progress"
