@@ -23,6 +23,9 @@ function(hddservo_stm32_firmware)
   hddservo_cortex_m_image(${image} BOARD ${arg_CHIP}
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/chip.cpp LIBS ${arg_BACKEND})
   target_compile_options(${image} PRIVATE -Wconversion -Wsign-conversion -Wdouble-promotion)
+  # Main stack reservation = the stack budget of toolchain/budgets/hddservo_fw_<part>.txt: 3 KiB,
+  # the boot load / SAVE / LOAD path of the parameter store (two slots scanned and validated).
+  target_link_options(${image} PRIVATE -Wl,--defsym=__stack_size=3072)
   set(budget ${PROJECT_SOURCE_DIR}/toolchain/budgets/${image}.txt)
   if(HDDSERVO_BENCH_OPEN)
     target_compile_definitions(${image} PRIVATE HDDSERVO_BENCH_OPEN=1)  # docs/security.md: bench only

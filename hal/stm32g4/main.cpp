@@ -1,7 +1,8 @@
 // hddservo firmware for the STM32G474: ServoApp over the G474 board.
 //   TIM3 (IRQ 29, priority 0)       the sample interrupt: ADC latch -> ServoLoop::step -> DAC write
 //   FDCAN1_IT0 (IRQ 21, priority 8) counts RX FIFO 0 message-lost events
-//   main, background                ServoApp::service(): CAN parameter service, HEARTBEAT, FAULT
+//   main, background                ServoApp::service(): CAN parameter service, SAVE/LOAD, HEARTBEAT, FAULT
+//   NMI                             a bank-2 flash ECC error is absorbed (drive_store.hpp), else safe state
 //   HardFault / Default_Handler     board_safe_state(): amplifier off + zero code, first
 #include "cortex_m/startup.h"
 #include "stm32_common/firmware.hpp"
@@ -15,6 +16,9 @@ Board board;  // static storage: no large objects on the stack
 hddservo::drive::ServoApp<Board> app{board, hddservo::stm32::kNodeId};
 hddservo::stm32::BringUp clock_status =
     hddservo::stm32::BringUp::ok;  // set by board_early_init (before the constructors)
+// The parameter store in bank 2: the stored set at boot, SAVE while running (drive_store.hpp).
+using Store = hddservo::stm32::DriveStore<>;
+Store store{Store::on_chip(hddservo::stm32::kG4FlashBanks)};
 #if !HDDSERVO_BENCH_OPEN
 // Locked by default: key page, flash epoch + failure count, RNG entropy (stm32_common/drive_lock.hpp).
 using Lock = hddservo::stm32::DriveLock<hddservo::drive::ServoApp<Board>>;
@@ -24,6 +28,15 @@ Lock lock{Lock::on_chip(hddservo::stm32::kG4FlashBanks)};
 
 extern "C" void board_early_init() { clock_status = G474::clock_init(); }
 extern "C" void board_safe_state() { Board::safe_state(); }
+// An ECC double error on reading a torn bank-2 double word (a save or a lock record cut by a
+// power loss) is absorbed: the reading store sees it as unreadable. Anything else: safe state.
+extern "C" void NMI_Handler() {
+  namespace s = hddservo::stm32;
+  if (s::on_flash_ecc_nmi(reinterpret_cast<s::FlashRegs*>(s::kFlashRegsBase), s::kG4FlashBanks, s::g_flash_ecc_errors))
+    return;
+  Board::safe_state();
+  for (;;) __asm volatile("wfi");
+}
 
 extern "C" void IRQ29_Handler() {  // TIM3 update (its CH2 output is CONVST/CS)
   if (board.timer.acknowledge()) app.on_sample_interrupt();
@@ -31,6 +44,8 @@ extern "C" void IRQ29_Handler() {  // TIM3 update (its CH2 output is CONVST/CS)
 extern "C" void IRQ21_Handler() { board.can.on_interrupt(); }
 
 int main() {
+  // Before the sample timer starts: the first sample runs with the stored set (or the defaults).
+  (void)store.boot(app);
 #if !HDDSERVO_BENCH_OPEN
   (void)lock.attach(app, clock_status == hddservo::stm32::BringUp::ok ? hddservo::stm32g4::rng_boot_entropy()
                                                                       : 0);  // not ready: stays locked

@@ -8,7 +8,8 @@ file(GLOB mcu_driver_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_
 add_executable(mcu_driver_tests ${mcu_driver_sources})
 target_include_directories(mcu_driver_tests PRIVATE ${PROJECT_SOURCE_DIR}/hal/stm32g4/include
                                                    ${PROJECT_SOURCE_DIR}/hal/stm32g0/include)
-target_link_libraries(mcu_driver_tests PRIVATE hddservo_stm32_common hddservo_hal hddservo_core GTest::gtest_main)
+target_link_libraries(mcu_driver_tests PRIVATE hddservo_stm32_common hddservo_hal hddservo_hal_file_flash hddservo_core
+                                               GTest::gtest_main)
 # The same conversion discipline as the firmware core.
 target_compile_options(mcu_driver_tests PRIVATE -Wconversion -Wsign-conversion -Wdouble-promotion)
 gtest_discover_tests(mcu_driver_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

@@ -70,6 +70,7 @@ struct CrReg {
 };
 struct FakeRegs {
   explicit FakeRegs(FakeController* c) : KEYR{c}, SR{c}, CR{c} {}
+  std::uint32_t ACR = 0;  // data cache off: flash_fake.hpp's controller checks the cache handling
   KeyReg KEYR;
   SrReg SR;
   CrReg CR;

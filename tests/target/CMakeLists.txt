@@ -150,6 +150,8 @@ endif()
 if(TARGET hddservo_stm32_common AND TARGET hddservo_core)
   hddservo_cortex_m_image(servo_service BOARD ${board}
     SOURCES servo_service.cpp LIBS hddservo_stm32_common hddservo_hal hddservo_core hddservo_cortex_m_semihosted)
+  # Main stack reservation = the stack budget in toolchain/budgets/servo_service.txt (as the images).
+  target_link_options(servo_service PRIVATE -Wl,--defsym=__stack_size=3072)
   add_test(NAME target.servo_service.qemu
     COMMAND ${repo}/scripts/run-qemu --board ${board} --icount 10 --timeout 120 $<TARGET_FILE:servo_service>)
   set_tests_properties(target.servo_service.qemu PROPERTIES PASS_REGULAR_EXPRESSION " failures=0" TIMEOUT 150)

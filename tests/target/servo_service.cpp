@@ -9,8 +9,17 @@
 // samples and heartbeats kept running throughout (1200+ samples). The board fits the write lock as
 // the images do (the session's epoch and failure count in app::FlashLockStore over a RAM flash that
 // follows the part's rules): while locked every WRITE, COMMIT, MODE and SAVE is refused with the
-// active set unchanged; the challenge-response unlock over CAN then opens them. Exit status 0 if
-// all that holds.
+// active set unchanged; the challenge-response unlock over CAN then opens them.
+// Persistence as on the images: the board's storage is stm32_common/drive_store.hpp (the two-slot
+// store on the StmFlash driver, the G474 layout on the M4, the G0B1 layout on the M0+). QEMU's
+// mps2-an386 and microbit have no STM32 FLASH controller, so the driver runs over registers that
+// act like one (SoftFlashRegs below: key sequence, PER + STRT erases the selected bank-2 page and
+// keeps BSY set for a while, PG writes program) whose array lives in a .noinit RAM section: the
+// emulated reset (AIRCR SYSRESETREQ) reloads the image and zeroes .bss but keeps it, as a reset
+// keeps flash. Phase 0 boots with both slots erased (defaults), SAVEs the committed set while the
+// sample interrupt keeps running, then resets the emulated MCU; phase 1 boots from the stored slot
+// (active from the first sample, STATE which=1 names slot and generation). The line with
+// " failures=N" is printed once, at the end of phase 1, and counts the failures of both phases.
 #include <cstdint>
 
 #include "app/flash_lock_store.hpp"
@@ -22,7 +31,9 @@
 #include "security/unlock_frames.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
+#include "stm32_common/drive_store.hpp"
 #include "stm32_common/fdcan.hpp"
+#include "stm32_common/flash.hpp"
 
 namespace {
 namespace s = hddservo::stm32;
@@ -82,6 +93,105 @@ struct RamFlash {
 };
 static_assert(hddservo::hal::Flash<RamFlash>);
 
+// --- the flash: a soft FLASH controller over a .noinit array (see the top of the file) ---------
+namespace fb = hddservo::stm32::flash_bits;
+#if defined(__ARM_ARCH_6M__)
+constexpr s::FlashBankLayout kLayout = s::kG0FlashBanks;  // the M0+ image's part
+#else
+constexpr s::FlashBankLayout kLayout = s::kG4FlashBanks;
+#endif
+constexpr std::uint32_t kPageWords = 2048 / 4;
+constexpr std::uint32_t kKeptWords = 64;  // per page: a slot is 2 * persist::kSlotWords words
+static_assert(2 * hddservo::persist::kSlotWords <= kKeptWords);
+constexpr std::uint32_t kMagic = 0x50455253u;
+constexpr std::uint32_t kEraseBusyReads = 40000;  // BSY after an erase: the background waits, samples go on
+
+struct Kept {  // survives the emulated reset
+  std::uint32_t magic;
+  std::uint32_t phase;
+  std::uint32_t failures;
+  std::uint32_t words[2][kKeptWords];  // the first words of bank-2 pages 123 and 124
+};
+[[gnu::section(".noinit")]] Kept kept;
+
+struct SoftFlash {
+  std::uint32_t cr = fb::kCrLock;
+  std::uint32_t busy_reads = 0;
+  int keys = 0;
+  std::uint32_t outside_writes = 0;  // a write past the kept words: the test's model is too small
+  std::uint32_t erases = 0;
+  std::uint32_t programs = 0;
+} soft;
+
+// One object per 32-bit word of the two pages; its position is the word's index.
+struct SoftWord {
+  SoftWord& operator=(std::uint32_t v);
+  operator std::uint32_t() const;
+};
+SoftWord soft_region[2 * kPageWords];
+std::uint32_t* kept_word(const SoftWord* w) {
+  const auto i = static_cast<std::uint32_t>(w - soft_region);
+  return i % kPageWords < kKeptWords ? &kept.words[i / kPageWords][i % kPageWords] : nullptr;
+}
+SoftWord& SoftWord::operator=(std::uint32_t v) {
+  std::uint32_t* k = kept_word(this);
+  if ((soft.cr & fb::kCrPg) == 0u || k == nullptr) {
+    ++soft.outside_writes;
+  } else {
+    *k = v;
+    soft.programs += static_cast<std::uint32_t>((this - soft_region) % 2);  // the high word starts it
+  }
+  return *this;
+}
+SoftWord::operator std::uint32_t() const {
+  const std::uint32_t* k = kept_word(this);
+  return k != nullptr ? *k : 0xFFFFFFFFu;
+}
+struct SoftKey {
+  SoftKey& operator=(std::uint32_t v) {
+    soft.keys = (soft.keys == 0 && v == fb::kKey1) ? 1 : (soft.keys == 1 && v == fb::kKey2) ? 2 : -1;
+    if (soft.keys == 2) soft.cr &= ~fb::kCrLock;
+    return *this;
+  }
+  operator std::uint32_t() const { return 0; }
+};
+struct SoftSr {
+  SoftSr& operator=(std::uint32_t) { return *this; }
+  operator std::uint32_t() const {
+    if (soft.busy_reads == 0) return 0;
+    --soft.busy_reads;
+    return kLayout.busy;
+  }
+};
+struct SoftCr {
+  SoftCr& operator=(std::uint32_t v) {
+    if ((soft.cr & fb::kCrLock) != 0u) return *this;
+    soft.cr = v & ~fb::kCrStrt;
+    if ((v & fb::kCrLock) != 0u) soft.keys = 0;
+    if ((v & fb::kCrStrt) != 0u && (v & fb::kCrPer) != 0u && (v & kLayout.bker) != 0u) {
+      const std::uint32_t page =
+          ((v >> fb::kCrPnbPos) & kLayout.pnb_mask) - kLayout.bank2_first_pnb - s::kParamStoreFirstPage;
+      if (page < 2) {
+        for (std::uint32_t& w : kept.words[page]) w = 0xFFFFFFFFu;
+        ++soft.erases;
+        soft.busy_reads = kEraseBusyReads;
+      }
+    }
+    return *this;
+  }
+  operator std::uint32_t() const { return soft.cr; }
+};
+constexpr std::uint32_t kAcr = kLayout.data_cache ? fb::kAcrDcen : 0u;  // the G474 runs its data cache
+struct SoftFlashRegs {
+  std::uint32_t ACR = kAcr;
+  SoftKey KEYR;
+  SoftSr SR;
+  SoftCr CR;
+  std::uint32_t ECCR = 0, ECC2R = 0;
+  std::uint32_t OPTR = kLayout.optr_required;
+} soft_regs;
+using Store = s::DriveStore<SoftFlashRegs, SoftWord>;
+
 struct RamBoard {
   using Adc = PlantAdc;
   using Dac = RecordingDac;
@@ -89,6 +199,7 @@ struct RamBoard {
   using Timer = IdleTimer;
   static constexpr std::uint32_t kCaptureWords = 512;  // as the images (stm32_common/board.hpp)
   static constexpr bool kWriteLockFitted = true;       // as the images (not a bench build)
+  using Storage = Store::Adapter;                      // as the images, over the soft controller
   Adc adc;
   Dac dac;
   Can can{{&regs, message_ram, &can_config, s::FdcanTiming{}, true}};
@@ -97,6 +208,7 @@ struct RamBoard {
 
 RamBoard board;
 hddservo::drive::ServoApp<RamBoard> app{board, 1};
+Store store{{&soft_regs, soft_region, s::kParamStoreFirstPage, kLayout, nullptr}};
 RamFlash lock_flash;
 hddservo::app::FlashLockStore<RamFlash> lock_store{lock_flash, 0};
 constexpr std::uint32_t kDeviceId = 1;
@@ -214,20 +326,29 @@ protocol::ParamRequest request(protocol::ParamCommand c, std::uint8_t seq, std::
 volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
 volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014u);
 volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018u);
-}  // namespace
+volatile std::uint32_t* const kAircr = reinterpret_cast<volatile std::uint32_t*>(0xE000ED0Cu);
 
-extern "C" void SysTick_Handler() { app.on_sample_interrupt(); }
-
-int main() {
-  auto& out = cortex_m::console();
-  check(board.can.init(), "FDCAN init");
+void start_sample_interrupt() {
   // The "sample interrupt": every 200000 CPU clocks, run under -icount shift=10 (25.6 clocks per
   // instruction on mps2-an386, 16.4 on the microbit): 7800 / 12200 instructions per period.
   *kSystRvr = 200000u - 1u;
   *kSystCvr = 0u;
   *kSystCsr = 7u;  // enable, interrupt, CPU clock
+}
 
-  constexpr auto lambda = static_cast<std::uint8_t>(ParamId::nn_lambda);
+bool slots_erased() {
+  for (const auto& page : kept.words)
+    for (std::uint32_t w : page)
+      if (w != 0xFFFFFFFFu) return false;
+  return true;
+}
+
+constexpr auto kLambda = static_cast<std::uint8_t>(ParamId::nn_lambda);
+
+// Phase 0: the write lock and the parameter service (as before), then a SAVE of the committed
+// set while the sample interrupt runs; the caller resets the emulated MCU.
+void phase0(hddservo::persist::LoadStatus boot) {
+  check(boot == hddservo::persist::LoadStatus::defaults_no_valid_slot, "first boot: both slots erased, defaults");
   protocol::ParamResponse r;
   check(exchange(request(protocol::ParamCommand::get_info, 1), r) && r.seq == 1 && r.status == ParamStatus::ok &&
             r.arg == hddservo::params::kParamCount,
@@ -244,7 +365,7 @@ int main() {
        {protocol::ParamCommand::write, protocol::ParamCommand::commit, protocol::ParamCommand::mode,
         protocol::ParamCommand::save, protocol::ParamCommand::rollback, protocol::ParamCommand::defaults}) {
     ++seq;
-    check(exchange(request(c, seq, c == protocol::ParamCommand::write ? lambda : 0, 0,
+    check(exchange(request(c, seq, c == protocol::ParamCommand::write ? kLambda : 0, 0,
                            c == protocol::ParamCommand::write ? 600 << 16 : 0),
                    r) &&
               r.seq == seq && r.status == ParamStatus::locked,
@@ -253,9 +374,10 @@ int main() {
   run_samples(20);
   check(app.loop().params() == before_locked && app.loop().generation() == generation,
         "the active set unchanged while locked");
+  check(slots_erased() && soft.erases == 0 && soft.programs == 0, "the refused SAVE left the flash untouched");
   check(unlock_over_can(), "unlock over CAN (challenge, response, ACK ok)");
   run_samples(300);
-  check(exchange(request(protocol::ParamCommand::write, 2, lambda, 0, 600 << 16), r) && r.status == ParamStatus::ok,
+  check(exchange(request(protocol::ParamCommand::write, 2, kLambda, 0, 600 << 16), r) && r.status == ParamStatus::ok,
         "WRITE nn_lambda 600");
   run_samples(300);
   check(exchange(request(protocol::ParamCommand::commit, 3), r) && r.status == ParamStatus::ok, "COMMIT");
@@ -265,32 +387,100 @@ int main() {
   check(app.loop().generation() == generation + 1, "the commit swapped in by a sample interrupt");
   run_samples(2);
   check(app.loop().last().generation == generation + 1, "samples run with the committed set");
-  check(exchange(request(protocol::ParamCommand::read, 4, lambda, 0), r) && r.status == ParamStatus::ok &&
+  check(exchange(request(protocol::ParamCommand::read, 4, kLambda, 0), r) && r.status == ParamStatus::ok &&
             r.data == static_cast<std::uint32_t>(600 << 16),
         "READ active nn_lambda");
   run_samples(600);
-  check(exchange(request(protocol::ParamCommand::write, 5, lambda, 0, 30000 << 16), r) && r.status != ParamStatus::ok,
+  check(exchange(request(protocol::ParamCommand::write, 5, kLambda, 0, 30000 << 16), r) && r.status != ParamStatus::ok,
         "WRITE out of range refused");
   check(exchange(request(protocol::ParamCommand::get_info, 6), r, 0x55) && r.status == ParamStatus::malformed &&
             r.command == protocol::kUnknownCommandResponse,
         "unknown command answered as malformed");
+  // SAVE while the loop runs: the background waits on the erase's BSY, the sample interrupt
+  // preempts that wait (nothing in the save masks it).
+  const std::uint32_t samples_before = app.samples();
+  check(exchange(request(protocol::ParamCommand::save, 7), r) && r.status == ParamStatus::ok &&
+            r.arg == static_cast<std::uint8_t>(hddservo::persist::Slot::a) && r.data == 1u,
+        "SAVE accepted: slot A, generation 1");
+  const std::uint32_t samples_during = app.samples() - samples_before;
+  check(soft.erases == 1 && soft.programs == hddservo::persist::kSlotWords && soft.outside_writes == 0,
+        "the SAVE: one page erase, one program per slot double word");
+  check(samples_during >= 5, "samples kept running during the SAVE");
+  check(soft_regs.ACR == kAcr, "FLASH_ACR as before the SAVE (the data cache back on)");
   *kSystCsr = 0u;
   const hddservo::drive::ServiceCounters& c = app.service_counters();
-  out.str("servo_service requests=")
+  cortex_m::console()
+      .str("servo_service phase 0: requests=")
       .udec(c.param_requests)
       .str(" heartbeats=")
       .udec(c.heartbeats)
       .str(" samples=")
       .udec(app.samples())
+      .str(" samples_during_save=")
+      .udec(samples_during)
       .str(" generation=")
       .udec(app.loop().generation())
       .str(" rx_frames=")
       .udec(board.can.counters().rx_frames)
+      .nl();
+  check(c.param_requests == 13 && c.security_requests == 2 && board.can.counters().rx_frames == 15,
+        "thirteen parameter requests and two security frames taken, each answered");
+  check(app.samples() >= 1200 && c.heartbeats >= 2, "the background kept running under the sample interrupt");
+}
+
+// Phase 1, after the reset: the stored set is the active one from the first sample.
+void phase1(hddservo::persist::LoadStatus boot) {
+  check(boot == hddservo::persist::LoadStatus::loaded_slot_a && store.boot_generation() == 1u,
+        "after the reset: booted from slot A, generation 1");
+  check(app.loop().params().get<ParamId::nn_lambda>() == (600 << 16), "the stored set staged before the first sample");
+  start_sample_interrupt();
+  run_samples(50);
+  protocol::ParamResponse r;
+  check(exchange(request(protocol::ParamCommand::read, 1, kLambda, 0), r) && r.status == ParamStatus::ok &&
+            r.data == static_cast<std::uint32_t>(600 << 16),
+        "READ active nn_lambda: the saved value");
+  check(app.loop().last().generation == app.loop().generation() && app.loop().generation() >= 1u,
+        "samples run with the stored set");
+  check(exchange(request(protocol::ParamCommand::state, 2, protocol::kStateBoot), r) && r.status == ParamStatus::ok &&
+            r.arg == static_cast<std::uint8_t>(hddservo::persist::LoadStatus::loaded_slot_a) && r.data == 1u,
+        "STATE boot: loaded slot A, generation 1");
+  *kSystCsr = 0u;
+}
+}  // namespace
+
+extern "C" void SysTick_Handler() { app.on_sample_interrupt(); }
+
+int main() {
+  auto& out = cortex_m::console();
+  if (kept.magic != kMagic) {  // power-on: the flash as a new chip has it
+    for (auto& page : kept.words)
+      for (std::uint32_t& w : page) w = 0xFFFFFFFFu;
+    kept.phase = 0;
+    kept.failures = 0;
+    kept.magic = kMagic;
+  }
+  check(board.can.init(), "FDCAN init");
+  const hddservo::persist::LoadStatus boot = store.boot(app);  // before the first sample, as the images
+  if (kept.phase == 0) {
+    start_sample_interrupt();
+    phase0(boot);
+    out.str("servo_service phase 0 done, ").dec(failures).str(" failing; resetting the MCU").nl();
+    kept.failures = static_cast<std::uint32_t>(failures);
+    kept.phase = 1;
+    __asm volatile("dsb 0xF" ::: "memory");
+    *kAircr = 0x05FA0004u;  // VECTKEY | SYSRESETREQ
+    for (;;) {
+    }
+  }
+  phase1(boot);
+  failures += static_cast<int>(kept.failures);
+  kept.magic = 0;  // the next run starts from an erased flash again
+  out.str("servo_service phase 1: booted from slot A generation ")
+      .udec(store.boot_generation())
+      .str(" samples=")
+      .udec(app.samples())
       .str(" failures=")
       .dec(failures)
       .nl();
-  check(c.param_requests == 12 && c.security_requests == 2 && board.can.counters().rx_frames == 14,
-        "twelve parameter requests and two security frames taken, each answered");
-  check(app.samples() >= 1200 && c.heartbeats >= 2, "the background kept running under the sample interrupt");
   return failures == 0 ? 0 : 1;
 }

@@ -92,6 +92,14 @@ SECTIONS
     __bss_end = .;
   } > RAM
 
+  /* Not zeroed, not loaded: what a test keeps across an emulated reset (tests/target/servo_service.cpp). */
+  .noinit (NOLOAD) :
+  {
+    . = ALIGN(4);
+    *(.noinit .noinit.*)
+    . = ALIGN(4);
+  } > RAM
+
   __ram_used_end = .;
   __flash_used_end = LOADADDR(.data) + SIZEOF(.data);
 

@@ -6,6 +6,7 @@
 //   dac    DAC8831 on SPI2 + amplifier enable pin (dac8831.hpp)
 //   can    FDCAN1, 1 Mbit/s nominal, 5 Mbit/s data, RX FIFO 0 + TX FIFO (fdcan.hpp)
 //   timer  G474 TIM3 / G0B1 TIM14, update = sample instant, 10 kHz (sample_timer.hpp)
+//   flash  the parameter store and the write lock's store in bank 2 (drive_store.hpp, drive_lock.hpp)
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include "stm32_common/bringup.hpp"
 #include "stm32_common/dac8831.hpp"
 #include "stm32_common/drive_lock.hpp"
+#include "stm32_common/drive_store.hpp"
 #include "stm32_common/fdcan.hpp"
 #include "stm32_common/gpio.hpp"
 #include "stm32_common/nvic.hpp"
@@ -85,6 +87,8 @@ struct ServoBoard {
   // The write lock (stm32_common/drive_lock.hpp): fitted unless the build says bench
   // (-DHDDSERVO_BENCH_OPEN=ON), which answers every security request "open".
   static constexpr bool kWriteLockFitted = !kBenchOpen;
+  // SAVE / LOAD on the two-slot store in bank 2 (stm32_common/drive_store.hpp), bench or not.
+  using Storage = DriveStore<>::Adapter;
 
   static GpioRegs* port(std::uint32_t index) { return peripheral<GpioRegs>(Chip::kGpioA + 0x400u * index); }
   Adc adc;

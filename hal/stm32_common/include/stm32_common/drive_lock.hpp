@@ -9,6 +9,7 @@
 //
 // Flash map, bank 2 of the 512 KiB parts (0x08040000, 2 KiB pages; the code stays in bank 1,
 // hal/cortex_m/ld, so programming these pages never stalls the sample interrupt's fetches):
+//   bank-2 pages 123, 124   the parameter store's slots A and B (0x0807D800, drive_store.hpp)
 //   bank-2 pages 125, 126   the lock store (0x0807E800)
 //   bank-2 page 127         the key page (0x0807F800), written only by scripts/provision-key
 #pragma once
@@ -54,16 +55,20 @@ class DriveLock {
     const volatile std::uint8_t* key;  // the key page
     std::uint32_t store_first_page;    // in bank 2
     FlashBankLayout layout;
+    const volatile std::uint32_t* ecc_errors;  // the NMI's ECC double-error count (flash.hpp)
   };
   static Where on_chip(FlashBankLayout layout) {
     return {reinterpret_cast<Regs*>(kFlashRegsBase),
             reinterpret_cast<volatile std::uint32_t*>(kFlashBank2 + kLockStoreFirstPage * 2048u),
-            reinterpret_cast<const volatile std::uint8_t*>(kKeyPageAddress), kLockStoreFirstPage, layout};
+            reinterpret_cast<const volatile std::uint8_t*>(kKeyPageAddress),
+            kLockStoreFirstPage,
+            layout,
+            &g_flash_ecc_errors};
   }
 
   explicit DriveLock(const Where& w)
       : provisioned_(read_key_page(w.key, key_ok_)),
-        flash_({w.regs, w.store, w.store_first_page, 2, w.layout}),
+        flash_({w.regs, w.store, w.store_first_page, 2, w.layout, w.ecc_errors}),
         store_(flash_, 0),
         session_(provisioned_.key, provisioned_.device_id) {
     security::secure_zero(provisioned_.key.bytes.data(), provisioned_.key.bytes.size());
