@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/flash_lock_store.hpp"
 #include "flash_fake.hpp"
 #include "params/param_table.hpp"
 #include "persist/slot_format.hpp"
@@ -168,6 +169,72 @@ TEST(ImageParamStore, ReadingATornDoubleWordIsAnEccErrorNotACrash) {
     EXPECT_EQ(flash.read(64, &back, 1), hal::FlashStatus::ok) << "an erase repairs it";
     EXPECT_EQ(back, hal::kErasedWord);
   }
+}
+
+// The write lock's store (epoch + failure count, app/flash_lock_store.hpp) on the driver as the
+// images place it (bank-2 pages 125-126): the page filled near its end first, then a run of stores
+// cut at every step - appends, the compaction's erase, its records and its header - for every cut
+// model: each reboot mounts and finds the durable or the attempted values; torn records come back
+// as ECC NMIs that are absorbed and skipped.
+TEST(ImageLockStore, PowerCutAtEveryStepIncludingACompactionOnTheDriver) {
+  using LockStore = hddservo::app::FlashLockStore<Flash>;
+  int cuts = 0;
+  std::uint32_t nmis = 0;
+  for (const Chip& chip : kChips) {
+    for (CutModel m : hal::kAllCutModels) {
+      for (std::uint32_t seed = 1; seed <= seeds_for(m) / 2; ++seed) {
+        for (std::uint64_t k = 0;; ++k) {
+          const std::string where = std::string(chip.name) + " model " + std::string(hal::to_string(m)) + " seed " +
+                                    std::to_string(seed) + " K " + std::to_string(k);
+          fakes::FlashController c(chip.layout, s::kLockStoreFirstPage, 2);
+          std::uint32_t durable_epoch = 0, attempted_epoch = 0;
+          std::uint8_t durable_fail = 0, attempted_fail = 0;
+          {
+            Flash flash(c.config(s::kLockStoreFirstPage, 2));
+            LockStore store(flash, 0);
+            ASSERT_TRUE(store.mount()) << where;
+            for (std::uint32_t i = 1; i <= 125; ++i) {  // 250 of the page's 255 record slots
+              ASSERT_TRUE(store.epochs().store(i) && store.failures().store(static_cast<std::uint8_t>(i % 5)));
+            }
+            durable_epoch = attempted_epoch = 125;
+            durable_fail = attempted_fail = 0;
+            c.cut_power_at(k, m, seed * 7919u + k);
+            for (std::uint32_t i = 126; i <= 140; ++i) {
+              attempted_epoch = i;
+              if (!store.epochs().store(i)) break;
+              durable_epoch = i;
+              attempted_fail = static_cast<std::uint8_t>(i % 5);
+              if (!store.failures().store(attempted_fail)) break;
+              durable_fail = attempted_fail;
+            }
+          }
+          if (!c.cut_happened()) break;  // k past the last step
+          ++cuts;
+          c.reboot();
+          const std::uint32_t nmis_before = c.ecc_nmis();
+          Flash flash(c.config(s::kLockStoreFirstPage, 2));
+          LockStore store(flash, 0);
+          ASSERT_TRUE(store.mount()) << where;
+          std::uint32_t e = 0;
+          std::uint8_t f = 0;
+          ASSERT_TRUE(store.epochs().load(e) && store.failures().load(f)) << where;
+          EXPECT_TRUE(e == durable_epoch || e == attempted_epoch) << where << ": epoch " << e;
+          EXPECT_TRUE(f == durable_fail || f == attempted_fail) << where << ": failures " << int{f};
+          EXPECT_TRUE(store.epochs().store(e + 1)) << where << ": the store works after the reboot";
+          nmis += c.ecc_nmis() - nmis_before;
+          EXPECT_EQ(c.unhandled_nmis(), 0u) << where;
+          if (HasFailure()) return;
+        }
+      }
+    }
+  }
+  EXPECT_GT(cuts, 2 * 6 * 10);
+  EXPECT_GT(nmis, 0u) << "no torn record was read: the ECC path is untested";
+  RecordProperty("cuts", cuts);
+  std::printf(
+      "[   INFO   ] %d power cuts of the lock store on the driver (G474 + G0B1, 6 models, with a compaction): "
+      "every reboot mounted with the durable or the attempted values; %u ECC NMIs absorbed\n",
+      cuts, nmis);
 }
 
 // G4: the ART data cache is off during every erase and program and reset after (else the verify
