@@ -4,8 +4,8 @@
 // for the G474 and the G0B1 flash layout. While locked a SAVE is refused `locked` with the flash
 // untouched; unlocked over CAN, WRITE + COMMIT + SAVE are accepted; after a "reset" (a new board,
 // app and store over the same flash array) the stored set is active from the first sample and
-// STATE which=1 names the slot and generation. A slot of another parameter table (table hash)
-// boots the defaults with defaults_table_changed; wrong option bytes attach no storage.
+// STATE which=1 names the slot and generation; LOAD stages it again over a changed set. A slot of another parameter
+// table (table hash) boots the defaults with defaults_table_changed; wrong option bytes attach no storage.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -245,6 +245,20 @@ TEST(ImageStorageOverCan, LockedSaveRefusedUnlockedSaveSurvivesAReset) {
     EXPECT_EQ(r.data, 1u);
     const protocol::ParamResponse g = d->request(protocol::ParamCommand::state, 41, protocol::kStateGeneral);
     EXPECT_NE(g.arg & protocol::kStateStorage, 0u) << "STATE says storage is fitted";
+    // LOAD stages the stored set over a changed one; COMMIT applies it at a sample boundary.
+    ASSERT_TRUE(d->unlock_over_can());
+    EXPECT_EQ(d->request(protocol::ParamCommand::write, 42, kLambda, 900 << 16).status, ParamStatus::ok);
+    EXPECT_EQ(d->request(protocol::ParamCommand::commit, 43).status, ParamStatus::ok);
+    d->app.on_sample_interrupt();
+    ASSERT_EQ(d->app.loop().params().get<ParamId::nn_lambda>(), 900 << 16);
+    const protocol::ParamResponse l = d->request(protocol::ParamCommand::load, 44);
+    EXPECT_EQ(l.status, ParamStatus::ok);
+    EXPECT_EQ(l.arg, static_cast<std::uint8_t>(persist::LoadStatus::loaded_slot_a));
+    EXPECT_EQ(d->app.params().staged().get<ParamId::nn_lambda>(), kLambda600) << "LOAD stages";
+    EXPECT_EQ(d->app.loop().params().get<ParamId::nn_lambda>(), 900 << 16) << "and does not apply";
+    EXPECT_EQ(d->request(protocol::ParamCommand::commit, 45).status, ParamStatus::ok);
+    d->app.on_sample_interrupt();
+    EXPECT_EQ(d->app.loop().params().get<ParamId::nn_lambda>(), kLambda600);
   }
 }
 
