@@ -117,8 +117,11 @@ inline std::string telemetry_csv(const std::vector<TelemetryRow>& rows, std::uin
 // does not fit its slot (wrong signal, wrong index byte) is an inconsistency.
 class StreamAssembler {
  public:
-  StreamAssembler(std::uint16_t mask, std::uint16_t decimation)
-      : mask_(mask), decimation_(decimation), slots_(signals_of(mask)) {}
+  // max_rows_beyond_received: see finish() (a test or the fuzzer passes a small one to reach the
+  // limit cheaply; servoctl keeps the default).
+  StreamAssembler(std::uint16_t mask, std::uint16_t decimation,
+                  std::uint64_t max_rows_beyond_received = kMaxRowsBeyondReceived)
+      : mask_(mask), decimation_(decimation), max_rows_beyond_(max_rows_beyond_received), slots_(signals_of(mask)) {}
 
   void add(const protocol::ValueFrame& f) {
     std::uint64_t u = 0;
@@ -163,10 +166,11 @@ class StreamAssembler {
   // and before `produced` are lost too; a trailing group cut by STOP is dropped. Rows for groups
   // lost entirely stop kMaxRowsBeyondReceived after the last group received (counted as one
   // inconsistency: the count is not believable); their frames still count as lost.
+  // (kMaxRowsBeyondReceived is the default of the constructor's max_rows_beyond_received.)
   void finish(std::optional<std::uint64_t> produced) {
     if (produced && *produced > (received_ ? last_ + 1 : 0)) lost_ += *produced - (received_ ? last_ + 1 : 0);
     std::uint64_t groups = produced ? *produced / frames_per_group() : rows_.size();
-    const std::uint64_t limit = static_cast<std::uint64_t>(rows_.size()) + kMaxRowsBeyondReceived;
+    const std::uint64_t limit = static_cast<std::uint64_t>(rows_.size()) + max_rows_beyond_;
     if (groups > limit) {
       groups = limit;
       ++inconsistent_;
@@ -199,6 +203,7 @@ class StreamAssembler {
   }
   std::uint16_t mask_;
   std::uint16_t decimation_;
+  std::uint64_t max_rows_beyond_;
   std::vector<protocol::Signal> slots_;
   bool started_ = false;
   std::uint64_t last_ = 0, received_ = 0, lost_ = 0, inconsistent_ = 0;
