@@ -24,7 +24,7 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   add_subdirectory(${HDDSERVO_ROOT}/hal hal EXCLUDE_FROM_ALL)  # hddservo_hal, the concepts
   add_executable(fuzz_can_frames fuzz_can_frames.cpp)
   target_include_directories(fuzz_can_frames PRIVATE ${HDDSERVO_ROOT}/host/hil/include ${HDDSERVO_ROOT}/tests/support)
-  target_link_libraries(fuzz_can_frames PRIVATE hddservo_hal hddservo_hal_linux_board hddservo_core)
+  target_link_libraries(fuzz_can_frames PRIVATE hddservo_hal hddservo_hal_linux_board hddservo_hal_file_flash hddservo_core)
   target_link_options(fuzz_can_frames PRIVATE -fsanitize=fuzzer,address,undefined)
   # The host side's parsers and decoders (issue 15): candump logs, servoctl's view of the drive's
   # answers, parameter files. hostlib needs fmt, toml++ and CLI11 (system packages).
@@ -44,7 +44,7 @@ endif()
 
 add_executable(fuzz_can_frames_replay fuzz_can_frames.cpp replay_main.cpp)
 target_include_directories(fuzz_can_frames_replay PRIVATE ${PROJECT_SOURCE_DIR}/host/hil/include)
-target_link_libraries(fuzz_can_frames_replay PRIVATE hddservo_hal hddservo_hal_linux_board hddservo_core)
+target_link_libraries(fuzz_can_frames_replay PRIVATE hddservo_hal hddservo_hal_linux_board hddservo_hal_file_flash hddservo_core)
 add_test(NAME fuzz.corpus_and_regressions_replay
          COMMAND fuzz_can_frames_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
 set_tests_properties(fuzz.corpus_and_regressions_replay PROPERTIES LABELS "unit;fuzz")

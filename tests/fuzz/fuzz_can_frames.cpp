@@ -13,6 +13,12 @@
 // unlocks (it has the key; uses the CAN frames when the node answers them, else the session),
 // 4 any 11-bit id (payload bytes 0-1), 5 one of the drive's own output ids sent back at it,
 // 6 idle (no frame: hold / safe zero), 7 a well-formed next SAMPLE (payload bytes 0-1: ADC counts).
+// An idle record with payload byte 0 % 4 != 0 is a fault instead (payload bytes 1-3 its arguments):
+// 1 the bus: byte 1 = 0 frees it, else it takes byte 1 - 1 more frames and then refuses every
+// send (queue_full) until freed - held responses, a filling RX inbox that overflows, lost COMMANDs;
+// 2 the flash (2 x 2 KiB emulated pages, the G4/G0 rules, behind SAVE / LOAD): its operation
+// byte 1 % 8 from now fails, byte 2 % 8 < 2 refused with hardware_error (nothing written), else
+// a power cut of model byte 2 % 8 - 2 (hal::CutModel) and the flash stays off; 3 flash power back.
 //
 // Invariants (a violation aborts with a message; the sanitizers catch the rest):
 //  - every frame on 0x600+n gets exactly one answer (0x580+n, or a CHALLENGE 0x280+n for a
@@ -29,11 +35,23 @@
 //  - board scaling (stop-to-change parameters) never changes between two samples that both run a
 //    controller;
 //  - at the end of every input the loop still steps: a next SAMPLE gets its COMMAND.
+// With the bus refusing sends: every request the RX inbox took is answered exactly once, in
+// order, as soon as the bus takes frames again (at the latest on the first frame after it is
+// freed); one the inbox had no room for is counted (inbox_overruns) and never answered; a
+// COMMAND the bus refused is counted (command_send_failures).
+// Storage: a SAVE answered ok is what the flash loads next (set and generation); after any
+// failed SAVE the flash loads the last saved set or one of those tried since (never defaults
+// once a SAVE succeeded); LOAD stages that set, DEFAULTS the table defaults.
+// Adaptation and capture: after every sample, c^ in [0, u_max], |theta^| and phi^ within the
+// largest bound the drive ran with, the weights' scale in [1/2, 1); the capture never records
+// more than its buffer and every CAPTURE frame sent carries the buffer's word of a recorded
+// sample and a captured signal.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <memory>
 #include <new>
 #include <vector>
@@ -41,6 +59,8 @@
 #include "fakes/memory_epoch_store.hpp"
 #include "app/loop_config.hpp"
 #include "app/param_service.hpp"
+#include "app/store_adapter.hpp"
+#include "file_flash/emulated_flash.hpp"
 #include "hal/interfaces.hpp"
 #include "hil/firmware_node.hpp"
 #include "params/param_table.hpp"
@@ -70,9 +90,17 @@ constexpr std::uint32_t kDeviceId = kNode;
   } while (0)
 
 // The firmware's CAN controller: everything sent is captured for the checks.
+// accept_left < 0: the bus takes every frame; else it takes that many more, then refuses.
 struct CaptureCan {
   std::vector<CanFrame>* tx = nullptr;
+  int accept_left = -1;
+  std::uint64_t refused = 0;
   hal::CanSendStatus send(const CanFrame& f) {
+    if (accept_left == 0) {
+      ++refused;
+      return hal::CanSendStatus::queue_full;
+    }
+    if (accept_left > 0) --accept_left;
     tx->push_back(f);
     return hal::CanSendStatus::ok;
   }
@@ -84,6 +112,33 @@ struct CaptureCan {
 static_assert(hal::CanController<CaptureCan>);
 
 using MemoryEpochStore = hddservo::test::MemoryEpochStore;  // tests/support/fakes
+
+// The emulated flash with one more fault: operation `fail_in` from now refused with
+// hardware_error, nothing written (a write-protected or locked controller). Power cuts are the
+// emulation's own (cut_power_at).
+struct FaultyFlash {
+  hal::EmulatedFlash flash{2048, 2};
+  int fail_in = -1;
+  bool fail_now() { return fail_in >= 0 && fail_in-- == 0; }
+  std::uint32_t page_size() const { return flash.page_size(); }
+  std::uint32_t page_count() const { return flash.page_count(); }
+  hal::FlashStatus erase(std::uint32_t page) {
+    return fail_now() ? hal::FlashStatus::hardware_error : flash.erase(page);
+  }
+  hal::FlashStatus program(std::uint32_t offset, const std::uint64_t* words, std::size_t n) {
+    return fail_now() ? hal::FlashStatus::hardware_error : flash.program(offset, words, n);
+  }
+  hal::FlashStatus read(std::uint32_t offset, std::uint64_t* out, std::size_t n) const {
+    return flash.read(offset, out, n);
+  }
+};
+static_assert(hal::Flash<FaultyFlash>);
+
+// A request the RX inbox took and that has not been answered yet.
+struct Outstanding {
+  CanFrame frame;
+  bool exact;  // delivered with nothing else outstanding and the bus free: the full checks apply
+};
 
 struct Snapshot {
   params::ParamSet active;
@@ -98,7 +153,9 @@ class Harness {
   explicit Harness(std::vector<CanFrame>& tx) : tx_(tx), can_{&tx}, lock_(sec::build_time_key(), kDeviceId) {
     if (!lock_.begin(epochs_)) std::abort();
     node_->set_write_lock(&lock_);
+    node_->set_storage(&storage_);
     prev_params_ = node_->loop().params();
+    note_bounds();
   }
   ~Harness() { node_->~Node(); }
   Harness(const Harness&) = delete;
@@ -141,7 +198,20 @@ class Harness {
         break;
       }
       case 6:
-        idle();
+        switch (length > 0 ? payload[0] % 4 : 0) {
+          case 0:
+            idle();
+            return;
+          case 1:
+            can_.accept_left = payload[1] == 0 ? -1 : payload[1] - 1;
+            return;
+          case 2:
+            arm_flash_fault(payload[1] % 8u, payload[2] % 8u);
+            return;
+          case 3:
+            flash_power_on();
+            return;
+        }
         return;
       case 7:
         next_sample(static_cast<std::int16_t>(payload[0] | (payload[1] << 8)));
@@ -150,12 +220,25 @@ class Harness {
     deliver(f);
   }
 
-  // Run at the end of every input: the loop can still step.
+  // Run at the end of every input: the loop can still step, and once the bus is free every
+  // request still held is answered.
   void finish() {
+    can_.accept_left = -1;
     const std::uint64_t served = node_->counters().samples;
     next_sample(0);
     FUZZ_CHECK(node_->counters().samples == served + 1, "the final SAMPLE was not served");
     check_active_set_valid();
+    static const bool summary = std::getenv("HDDSERVO_FUZZ_SUMMARY") != nullptr;  // what an input reached
+    if (summary) {
+      const hil::FirmwareCounters c = node_->counters();
+      std::fprintf(stderr,
+                   "summary: saves ok %u failed %u, loads ok %u, flash ops %llu, inbox overruns %llu, COMMANDs refused "
+                   "%llu, sends refused %llu, adaptation checks %u, CAPTURE frames checked %u\n",
+                   saves_ok_, saves_failed_, loads_ok_, static_cast<unsigned long long>(flash_.flash.steps()),
+                   static_cast<unsigned long long>(c.inbox_overruns),
+                   static_cast<unsigned long long>(c.command_send_failures),
+                   static_cast<unsigned long long>(can_.refused), adaptation_checks_, capture_frames_);
+    }
   }
 
  private:
@@ -174,20 +257,41 @@ class Harness {
   void deliver(const CanFrame& f) {
     const Snapshot before = snapshot();
     const bool unlocked_before = lock_.unlocked(now_ms_);
-    const std::uint64_t served_before = node_->counters().samples;
+    const hil::FirmwareCounters c0 = node_->counters();
+    const bool quiet_before = outstanding_.empty();
     tx_.clear();
     node_->on_frame(f, now_ns());
+    const hil::FirmwareCounters c1 = node_->counters();
+    const bool bus_free = can_.accept_left < 0;
 
     const bool ours = !f.extended;
     const bool request = ours && f.id == protocol::frame_id(protocol::kParamRequestBase, kNode);
     const bool unlock_response = ours && f.id == protocol::frame_id(sec::kUnlockResponseBase, kNode);
-    std::vector<CanFrame> answers;
-    std::size_t commands = 0;
+    const bool dropped = c1.inbox_overruns != c0.inbox_overruns;
+    FUZZ_CHECK(c1.inbox_overruns - c0.inbox_overruns <= 1, "one frame, %u overruns",
+               unsigned(c1.inbox_overruns - c0.inbox_overruns));
+    if (dropped) FUZZ_CHECK(!quiet_before || !bus_free, "the inbox overflowed with the bus free and nothing held");
+    if ((request || unlock_response) && !dropped) outstanding_.push_back({f, quiet_before && bus_free});
+
+    std::size_t commands = 0, answers = 0;
     for (const CanFrame& out : tx_) {
       FUZZ_CHECK(!out.extended && !out.fd && out.length == 8, "id 0x%03x: sent a non-classic or short frame", out.id);
       if (out.id == protocol::frame_id(protocol::kParamResponseBase, kNode) ||
-          out.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
-        answers.push_back(out);
+          out.id == protocol::frame_id(sec::kChallengeBase, kNode) ||
+          out.id == protocol::frame_id(sec::kSecurityAckBase, kNode)) {
+        FUZZ_CHECK(!outstanding_.empty(), "id 0x%03x: an answer with no request outstanding", out.id);
+        const Outstanding o = outstanding_.front();
+        outstanding_.pop_front();
+        ++answers;
+        const bool unlock = o.frame.id == protocol::frame_id(sec::kUnlockResponseBase, kNode);
+        if (o.exact && outstanding_.empty()) {
+          if (unlock)
+            check_unlock_answer(out, before);
+          else
+            check_request_answer(o.frame, out, before, unlocked_before);
+        } else {
+          check_late_answer(o.frame, out, unlock);
+        }
       } else if (out.id == protocol::frame_id(protocol::kCommandBase, kNode)) {
         check_command(out);
         ++commands;
@@ -195,31 +299,72 @@ class Harness {
         check_other_output(out);
       }
     }
-    const bool served = node_->counters().samples != served_before;
-    FUZZ_CHECK(commands == (served ? 1u : 0u), "%zu COMMAND frames for %s SAMPLE", commands,
-               served ? "a served" : "no");
+    const bool served = c1.samples != c0.samples;
+    const std::uint64_t lost_commands = c1.command_send_failures - c0.command_send_failures;
+    FUZZ_CHECK(commands + lost_commands == (served ? 1u : 0u), "%zu COMMAND frames (+%u refused) for %s SAMPLE",
+               commands, unsigned(lost_commands), served ? "a served" : "no");
+    if (bus_free) {
+      FUZZ_CHECK(lost_commands == 0, "a COMMAND lost with the bus free");
+      FUZZ_CHECK(outstanding_.empty(), "%zu requests unanswered with the bus free", outstanding_.size());
+    }
     if (served) after_sample();
+    check_capture();
 
-    if (request) {
-      FUZZ_CHECK(answers.size() == 1, "request [%02x %02x] len %u fd %d: %zu answers", f.data[0], f.data[1], f.length,
-                 f.fd, answers.size());
-      check_request_answer(f, answers[0], before, unlocked_before);
-    } else if (unlock_response) {
-      FUZZ_CHECK(answers.size() == 1, "UNLOCK_RESPONSE: %zu answers", answers.size());
-      {
-        sec::SecurityAck ack;
-        FUZZ_CHECK(answers[0].id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
-                       sec::decode(answers[0].data.data(), answers[0].length, ack) == protocol::DecodeError::none &&
-                       ack.command == sec::SecurityCommand::unlock_result,
-                   "UNLOCK_RESPONSE answered with something other than an ACK 0x53");
-      }
-      FUZZ_CHECK(snapshot() == before, "an UNLOCK_RESPONSE changed the parameter sets");
-    } else {
-      FUZZ_CHECK(answers.empty(), "id 0x%03x ext %d: answered on the request/response ids", f.id, f.extended);
+    if (!request && !unlock_response && quiet_before) {
+      FUZZ_CHECK(answers == 0 || !bus_free, "id 0x%03x ext %d: answered on the request/response ids", f.id, f.extended);
       if (!served)
         FUZZ_CHECK(snapshot() == before, "id 0x%03x: a frame that is no request changed the parameter sets", f.id);
     }
     if (snapshot().active != before.active) check_active_set_valid();  // derive is the costly part: only on a change
+  }
+
+  void check_unlock_answer(const CanFrame& a, const Snapshot& before) {
+    sec::SecurityAck ack;
+    FUZZ_CHECK(a.id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
+                   sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none &&
+                   ack.command == sec::SecurityCommand::unlock_result,
+               "UNLOCK_RESPONSE answered with something other than an ACK 0x53");
+    FUZZ_CHECK(snapshot() == before, "an UNLOCK_RESPONSE changed the parameter sets");
+  }
+
+  // An answer that came out later (the bus was full): it is the next outstanding request's,
+  // decodes and echoes its command and sequence.
+  void check_late_answer(const CanFrame& q, const CanFrame& a, bool unlock) {
+    if (unlock) {
+      sec::SecurityAck ack;
+      FUZZ_CHECK(a.id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
+                     sec::decode(a.data.data(), a.length, ack) == protocol::DecodeError::none &&
+                     ack.command == sec::SecurityCommand::unlock_result,
+                 "a held UNLOCK_RESPONSE answered with something other than an ACK 0x53");
+      return;
+    }
+    const std::uint8_t cmd = q.length > 0 ? q.data[0] : 0;
+    if (a.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
+      FUZZ_CHECK(cmd == static_cast<std::uint8_t>(sec::SecurityCommand::challenge_request),
+                 "a held CHALLENGE for command %02x", cmd);
+      return;
+    }
+    FUZZ_CHECK(a.id == protocol::frame_id(protocol::kParamResponseBase, kNode) ||
+                   a.id == protocol::frame_id(sec::kSecurityAckBase, kNode),
+               "held answer on 0x%03x", a.id);
+    if ((a.data[0] & protocol::kResponseFlag) == 0) {
+      FUZZ_CHECK(a.data[0] == cmd, "held ACK echoes %02x for command %02x", a.data[0], cmd);
+      return;
+    }
+    if (!q.fd && protocol::is_telemetry_command(cmd)) {
+      protocol::TelemetryResponse t;
+      FUZZ_CHECK(protocol::decode(a.data.data(), a.length, t) == protocol::DecodeError::none &&
+                     t.command == (cmd | protocol::kTelemetryResponseFlag),
+                 "held telemetry answer to [%02x] does not decode or echo", cmd);
+    } else {
+      protocol::ParamResponse r;
+      FUZZ_CHECK(protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none,
+                 "held answer to [%02x] does not decode", cmd);
+      const std::uint8_t echo = protocol::known_command(cmd) ? static_cast<std::uint8_t>(cmd | protocol::kResponseFlag)
+                                                             : protocol::kResponseFlag;
+      FUZZ_CHECK(r.command == echo, "held answer command %02x to command %02x", r.command, cmd);
+    }
+    if (q.length >= 2) FUZZ_CHECK(a.data[1] == q.data[1], "held answer: seq %02x echoed as %02x", q.data[1], a.data[1]);
   }
 
   void check_request_answer(const CanFrame& f, const CanFrame& a, const Snapshot& before, bool unlocked_before) {
@@ -271,14 +416,120 @@ class Harness {
     if (r.status != params::ParamStatus::ok)
       FUZZ_CHECK(after == before, "refused request [%02x] (status %u) changed the parameter sets", cmd,
                  unsigned(r.status));
+    if (decoded) check_storage_answer(q, r, before, after);
     if (decoded && !unlocked_before) {
       const bool gated = q.command == protocol::ParamCommand::write || q.command == protocol::ParamCommand::commit ||
                          q.command == protocol::ParamCommand::rollback ||
-                         q.command == protocol::ParamCommand::discard || q.command == protocol::ParamCommand::mode;
+                         q.command == protocol::ParamCommand::discard || q.command == protocol::ParamCommand::mode ||
+                         q.command == protocol::ParamCommand::save || q.command == protocol::ParamCommand::load ||
+                         q.command == protocol::ParamCommand::defaults;
       if (gated)
         FUZZ_CHECK(r.status == params::ParamStatus::locked, "locked drive answered %u to command %02x",
                    unsigned(r.status), cmd);
       FUZZ_CHECK(after == before, "command %02x changed the parameter sets while locked", cmd);
+    }
+  }
+
+  // SAVE / LOAD / DEFAULTS against what the flash holds (see the header).
+  void check_storage_answer(const protocol::ParamRequest& q, const protocol::ParamResponse& r, const Snapshot& before,
+                            const Snapshot& after) {
+    if (q.command == protocol::ParamCommand::defaults && r.status == params::ParamStatus::ok)
+      FUZZ_CHECK(after.staged == params::default_params(), "DEFAULTS answered ok, the staged set is not the defaults");
+    if (q.command == protocol::ParamCommand::load && r.status == params::ParamStatus::ok) {
+      ++loads_ok_;
+      FUZZ_CHECK(storable(after.staged), "LOAD staged a set that was never saved nor tried");
+      FUZZ_CHECK(after.active == before.active, "LOAD changed the active set");
+    }
+    if (q.command != protocol::ParamCommand::save || r.status == params::ParamStatus::locked) return;
+    if (r.status == params::ParamStatus::ok) {
+      ++saves_ok_;
+      saved_ = true;
+      tried_.clear();
+      tried_.push_back(before.active);
+      saved_generation_ = r.data;
+    } else {
+      ++saves_failed_;
+      tried_.push_back(before.active);  // old or new: the two slots' promise
+    }
+    if (!flash_.flash.powered()) return;
+    const persist::LoadResult l = storage_.store().load();
+    if (r.status == params::ParamStatus::ok)
+      FUZZ_CHECK(l.from_flash() && l.set == before.active && l.generation == saved_generation_,
+                 "SAVE answered ok (generation %u), the flash loads status %u generation %u", unsigned(r.data),
+                 unsigned(l.status), unsigned(l.generation));
+    check_flash_holds(l);
+  }
+
+  bool storable(const params::ParamSet& set) const {
+    for (const params::ParamSet& t : tried_)
+      if (t == set) return true;
+    return false;
+  }
+  void check_flash_holds(const persist::LoadResult& l) {
+    if (l.from_flash())
+      FUZZ_CHECK(storable(l.set), "the flash loads a set that was never saved nor tried (generation %u)",
+                 unsigned(l.generation));
+    else
+      FUZZ_CHECK(!saved_, "a SAVE succeeded, and now the flash loads nothing (status %u)", unsigned(l.status));
+  }
+
+  void arm_flash_fault(unsigned op, unsigned what) {
+    if (!flash_.flash.powered()) return;
+    if (what < 2) {
+      flash_.fail_in = static_cast<int>(op);
+    } else {
+      flash_.flash.cut_power_at(op, hal::kAllCutModels[what - 2], now_ms_);
+    }
+  }
+  void flash_power_on() {
+    if (flash_.flash.powered()) return;
+    flash_.flash.power_on();
+    check_flash_holds(storage_.store().load());
+  }
+
+  // The adaptation state stays inside its projections (c^: [0, u_max], theta^: +-u_max, phi^:
+  // [0, phi_max]) - bounds of the largest set the drive ran with: a commit that lowers them
+  // leaves theta^ and phi^ where they were until their next update.
+  void note_bounds() {
+    const auto& nn = node_->loop().active_config().nn;
+    if (nn.estimate_max.raw > estimate_max_raw_) estimate_max_raw_ = nn.estimate_max.raw;
+    const std::int64_t phi_max = nn.phi_max.raw ? nn.phi_max.raw : nn.estimate_max.raw;
+    if (phi_max > phi_max_raw_) phi_max_raw_ = phi_max;
+  }
+  void check_adaptation() {
+    ++adaptation_checks_;
+    note_bounds();
+    const auto& est = node_->loop().nn().estimates();
+    const std::int64_t now_max = node_->loop().active_config().nn.estimate_max.raw;
+    FUZZ_CHECK(est.c_hat.raw >= 0 && est.c_hat.raw <= now_max, "c^ %lld outside [0, %lld]",
+               static_cast<long long>(est.c_hat.raw), static_cast<long long>(now_max));
+    FUZZ_CHECK(est.theta_hat.raw >= -estimate_max_raw_ && est.theta_hat.raw <= estimate_max_raw_,
+               "theta^ %lld outside +-%lld", static_cast<long long>(est.theta_hat.raw),
+               static_cast<long long>(estimate_max_raw_));
+    FUZZ_CHECK(est.phi_hat.raw >= 0 && est.phi_hat.raw <= phi_max_raw_, "phi^ %lld outside [0, %lld]",
+               static_cast<long long>(est.phi_hat.raw), static_cast<long long>(phi_max_raw_));
+    FUZZ_CHECK(est.w_scale >= (1u << 31), "weight scale %u below 1/2", est.w_scale);
+  }
+
+  void check_capture() {
+    const app::CaptureCore& cap = node_->telemetry().capture();
+    FUZZ_CHECK(std::uint64_t{cap.recorded()} * cap.signal_count() <= cap.words(),
+               "the capture recorded %u samples of %u signals in %u words", cap.recorded(), cap.signal_count(),
+               cap.words());
+    FUZZ_CHECK(cap.upload_frames_left() <= std::uint64_t{cap.recorded()} * cap.signal_count(),
+               "%u upload frames left of %u samples", cap.upload_frames_left(), cap.recorded());
+    for (const CanFrame& out : tx_) {
+      if (out.id != protocol::frame_id(protocol::kCaptureDataBase, kNode)) continue;
+      protocol::ValueFrame v;
+      FUZZ_CHECK(protocol::decode(out.data.data(), out.length, v) == protocol::DecodeError::none,
+                 "a CAPTURE frame that does not decode");
+      ++capture_frames_;
+      std::uint8_t slot = cap.signal_count();
+      for (std::uint8_t i = 0; i < cap.signal_count(); ++i)
+        if (cap.slot_signal(i) == v.signal) slot = i;
+      FUZZ_CHECK(v.seq < cap.recorded() && slot < cap.signal_count() && v.tag == 0 && cap.word(v.seq, slot) == v.value,
+                 "CAPTURE frame sample %u signal %u is not the buffer's (recorded %u)", v.seq, unsigned(v.signal),
+                 cap.recorded());
     }
   }
 
@@ -306,6 +557,7 @@ class Harness {
   }
 
   void after_sample() {
+    if (node_->loop().last().mode == app::ControllerMode::adaptive_nn) check_adaptation();
     const params::ParamSet& now = node_->loop().params();
     FUZZ_CHECK(node_->loop().last().generation == node_->loop().generation(),
                "the sample ran with generation %u, loop is at %u", node_->loop().last().generation,
@@ -339,11 +591,18 @@ class Harness {
 
   void idle() {
     const Snapshot before = snapshot();
+    const bool quiet_before = outstanding_.empty();
     tx_.clear();
     (void)node_->on_idle(now_ns());
+    check_capture();
     for (const CanFrame& out : tx_) {
-      FUZZ_CHECK(out.id != protocol::frame_id(protocol::kParamResponseBase, kNode), "idle sent an answer");
-      if (out.id == protocol::frame_id(protocol::kCommandBase, kNode)) {
+      if (out.id == protocol::frame_id(protocol::kParamResponseBase, kNode) ||
+          out.id == protocol::frame_id(sec::kChallengeBase, kNode)) {
+        FUZZ_CHECK(!outstanding_.empty(), "idle sent an answer with no request outstanding");
+        const Outstanding o = outstanding_.front();
+        outstanding_.pop_front();
+        check_late_answer(o.frame, out, o.frame.id == protocol::frame_id(sec::kUnlockResponseBase, kNode));
+      } else if (out.id == protocol::frame_id(protocol::kCommandBase, kNode)) {
         protocol::CommandFrame c;
         FUZZ_CHECK(protocol::decode(out.data.data(), out.length, c) == protocol::DecodeError::none && c.dac_code == 0 &&
                        (c.status & protocol::kStatusSafeZero),
@@ -352,12 +611,15 @@ class Harness {
         check_other_output(out);
       }
     }
-    FUZZ_CHECK(snapshot() == before, "idle changed the parameter sets");
+    if (can_.accept_left < 0)
+      FUZZ_CHECK(outstanding_.empty(), "%zu requests unanswered after idle with the bus free", outstanding_.size());
+    if (quiet_before) FUZZ_CHECK(snapshot() == before, "idle changed the parameter sets");
   }
 
   // The tuning host, which has the key: over CAN when the node answers the security frames
   // (FirmwareNode does), else straight on the session the node gates with.
   void legitimate_unlock() {
+    can_.accept_left = -1;  // the host waits for a bus that takes frames
     CanFrame q{};
     q.id = protocol::frame_id(sec::kSecurityRequestBase, kNode);
     q.length = sec::encode(sec::SecurityRequest{sec::SecurityCommand::challenge_request, 1}, q.data.data());
@@ -389,6 +651,14 @@ class Harness {
 
   std::vector<CanFrame>& tx_;
   CaptureCan can_;
+  FaultyFlash flash_;
+  app::StoreAdapter<FaultyFlash> storage_{flash_};
+  std::deque<Outstanding> outstanding_;
+  bool saved_ = false;  // a SAVE was answered ok
+  std::uint32_t saved_generation_ = 0;
+  std::vector<params::ParamSet> tried_;  // the last set saved and every one tried since
+  std::int64_t estimate_max_raw_ = 0, phi_max_raw_ = 0;
+  unsigned saves_ok_ = 0, saves_failed_ = 0, loads_ok_ = 0, adaptation_checks_ = 0, capture_frames_ = 0;
   MemoryEpochStore epochs_;
   sec::UnlockSession lock_;
   using Node = hil::FirmwareNode<CaptureCan>;

@@ -31,7 +31,15 @@ def steps(n, adc=0):
     return b"".join(rec(NEXT_SAMPLE, struct.pack("<h", adc), 0) for _ in range(n))
 
 
+def fault(what, a=0, b=0):
+    """An idle record that injects a fault: 1 bus (a = 0 free, else it takes a - 1 frames, then
+    refuses), 2 flash (operation a from now: b < 2 refused, else a power cut of model b - 2),
+    3 flash power back."""
+    return rec(IDLE, bytes([what, a, b, 0]))
+
+
 COMMIT, ROLLBACK, DISCARD = req(0x12, 2), req(0x13, 3), req(0x14, 4)
+SAVE, LOAD, DEFAULTS = req(0x15, 5), req(0x16, 6), req(0x17, 7)
 seeds = {
     "info_describe_read": req(0x01, 1) + req(0x02, 2, 0, 0) + req(0x02, 3, 5, 16) + req(0x02, 4, 5, 32)
     + req(0x10, 5, 20, 0) + req(0x10, 6, 20, 1) + req(0x10, 7, 99, 0),
@@ -56,6 +64,18 @@ seeds = {
     + rec(OWN_ID, bytes([0x81, 1, 0, 0, 0, 0, 3, 0])) + rec(ANY_ID | EXT, bytes([0x01, 0x06, 0, 0])),
     "pid_run_with_gains": rec(LEGIT_UNLOCK) + write(1, 1) + write(60, 1 << 27) + write(61, 100 << 17) + COMMIT
     + steps(5, 1000) + steps(5, -32768) + steps(5, 32767),
+    "storage_save_load_defaults": SAVE + rec(LEGIT_UNLOCK) + write(60, 1 << 26) + COMMIT + steps(1) + SAVE + SAVE
+    + LOAD + COMMIT + steps(1) + DEFAULTS + req(0x10, 8, 60, 1) + DISCARD + LOAD + DEFAULTS + COMMIT + steps(1),
+    "storage_write_failures": rec(LEGIT_UNLOCK) + SAVE + fault(2, 0, 0) + SAVE + fault(2, 1, 1) + SAVE
+    + write(60, 1 << 25) + COMMIT + steps(1) + fault(2, 2, 2) + SAVE + LOAD + fault(3) + LOAD + SAVE
+    + fault(2, 3, 4) + SAVE + fault(3) + fault(2, 0, 7) + SAVE + fault(3) + LOAD + COMMIT + steps(1),
+    "bus_full_inbox_overflow": rec(LEGIT_UNLOCK) + fault(1, 3) + b"".join(req(0x10, i, 60, 0) for i in range(20))
+    + steps(3) + write(60, 1 << 25) + COMMIT + fault(1, 0) + req(0x01, 30) + steps(2) + fault(1, 1) + steps(2)
+    + req(0x50, 31) + rec(IDLE, dt=3) + fault(1, 0) + rec(IDLE, dt=1),
+    "nn_adapting": rec(LEGIT_UNLOCK) + write(1, 2) + COMMIT + steps(10, 2000) + steps(10, -3000) + steps(10, 32767)
+    + req(0x20, 9, 1, 2) + steps(5, 100) + write(60, 1 << 25) + COMMIT + steps(5, -32768),
+    "capture_and_stream": req(0x38, 1, 6, 0, 8, 0, 0, 0) + steps(10, 500) + req(0x3A, 2) + req(0x3C, 3, 0, 0, 8, 0)
+    + rec(IDLE, dt=0) + steps(2) + req(0x30, 4, 2, 0, 30, 0) + steps(65, 100) + req(0x31, 5) + steps(2),
 }
 
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "corpus")

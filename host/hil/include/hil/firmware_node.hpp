@@ -56,7 +56,8 @@ struct FirmwareCounters {
   std::uint64_t telemetry_requests = 0;  // telemetry/capture commands (0x30-0x3F) answered
   std::uint64_t telemetry_send_retries = 0;  // TELEMETRY/CAPTURE frames the bus did not take at once
   std::uint64_t safe_zero_events = 0;
-  std::uint64_t inbox_overruns = 0;  // frames the board's CAN inbox had no room for (lost, counted)
+  std::uint64_t inbox_overruns = 0;         // frames the board's CAN inbox had no room for (lost, counted)
+  std::uint64_t command_send_failures = 0;  // COMMAND frames the bus refused (lost, counted)
 };
 
 enum class NodeEvent : std::uint8_t { none, served, last_sample, safe_zero, peer_lost };
@@ -85,6 +86,7 @@ class FirmwareNode {
     c.telemetry_requests = s.telemetry_requests;
     c.telemetry_send_retries = s.telemetry_send_retries;
     c.inbox_overruns = board_.can.inbox_overruns();
+    c.command_send_failures = board_.dac.send_failures;
     return c;
   }
   bool in_safe_zero() const { return safe_zero_; }
