@@ -46,8 +46,8 @@ namespace sc = hddservo::hal::socketcan;
   std::fprintf(stderr, "fuzz_can_decoders: invariant broken: %s\n", what);
   std::abort();
 }
-#define CHECK(cond, what) \
-  do {                    \
+#define CHECK(cond, what)      \
+  do {                         \
     if (!(cond)) broken(what); \
   } while (0)
 
@@ -127,8 +127,9 @@ void fdcan_tx(Fdcan& d, Reader& in) {
   const bool bus_off = (d.regs.PSR & f::kPsrBo) != 0u;
   const bool full = (d.regs.TXFQS & f::kTxfqsFull) != 0u;
   if (!valid || bus_off || full) {
-    CHECK(st == (!valid ? hal::CanSendStatus::invalid_frame
-                        : bus_off ? hal::CanSendStatus::bus_off : hal::CanSendStatus::queue_full),
+    CHECK(st == (!valid    ? hal::CanSendStatus::invalid_frame
+                 : bus_off ? hal::CanSendStatus::bus_off
+                           : hal::CanSendStatus::queue_full),
           "FDCAN TX: refused with the wrong status");
     CHECK(d.ram == before && d.regs.TXBAR == 0, "FDCAN TX: a refused frame touched the message RAM");
     return;
@@ -163,7 +164,8 @@ void socketcan_error(sc::ErrorDetails& d, hal::CanCounters& c, Reader& in) {
   CHECK(d.bus_off_events >= d0.bus_off_events && d.restarts >= d0.restarts && d.bus_errors >= d0.bus_errors &&
             d.lost_arbitration >= d0.lost_arbitration && d.tx_timeouts >= d0.tx_timeouts,
         "SocketCAN: a detail counter went down");
-  if (id & CAN_ERR_BUSOFF) CHECK(d.state == hal::CanErrorState::bus_off, "SocketCAN: BUSOFF did not end in bus-off");
+  if (id & CAN_ERR_BUSOFF)
+    CHECK(d.state == hal::CanErrorState::bus_off, "SocketCAN: BUSOFF did not end in bus-off");
   else if (id & CAN_ERR_RESTARTED)
     CHECK(d.state == hal::CanErrorState::active, "SocketCAN: RESTARTED did not end in error-active");
   CHECK(d.state == hal::CanErrorState::active || d.state == hal::CanErrorState::warning ||

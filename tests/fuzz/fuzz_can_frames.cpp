@@ -259,8 +259,13 @@ class Harness {
     const bool unlocked_before = lock_.unlocked(now_ms_);
     const hil::FirmwareCounters c0 = node_->counters();
     const bool quiet_before = outstanding_.empty();
+    const bool saving = save_in_flight(&f);
     tx_.clear();
     node_->on_frame(f, now_ns());
+    if (saving) {
+      note_tried(before.active);
+      note_tried(node_->loop().params());
+    }
     const hil::FirmwareCounters c1 = node_->counters();
     const bool bus_free = can_.accept_left < 0;
 
@@ -318,6 +323,22 @@ class Harness {
     if (snapshot().active != before.active) check_active_set_valid();  // derive is the costly part: only on a change
   }
 
+  // A SAVE the bus holds up is served at some pass of a later call, with the active set of then:
+  // every active set while one is outstanding may be the one saved.
+  static bool is_save(const CanFrame& q) {
+    return q.id == protocol::frame_id(protocol::kParamRequestBase, kNode) && !q.fd && q.length >= 1 &&
+           q.data[0] == static_cast<std::uint8_t>(protocol::ParamCommand::save);
+  }
+  bool save_in_flight(const CanFrame* also) const {
+    if (also && is_save(*also)) return true;
+    for (const Outstanding& o : outstanding_)
+      if (is_save(o.frame)) return true;
+    return false;
+  }
+  void note_tried(const params::ParamSet& set) {
+    if (!storable(set)) tried_.push_back(set);
+  }
+
   void check_unlock_answer(const CanFrame& a, const Snapshot& before) {
     sec::SecurityAck ack;
     FUZZ_CHECK(a.id == protocol::frame_id(sec::kSecurityAckBase, kNode) &&
@@ -360,6 +381,10 @@ class Harness {
       protocol::ParamResponse r;
       FUZZ_CHECK(protocol::decode(a.data.data(), a.length, r) == protocol::DecodeError::none,
                  "held answer to [%02x] does not decode", cmd);
+      if (is_save(q) && r.status == params::ParamStatus::ok) {
+        saved_ = true;  // one of the sets noted while it was outstanding
+        note_tried(node_->loop().params());
+      }
       const std::uint8_t echo = protocol::known_command(cmd) ? static_cast<std::uint8_t>(cmd | protocol::kResponseFlag)
                                                              : protocol::kResponseFlag;
       FUZZ_CHECK(r.command == echo, "held answer command %02x to command %02x", r.command, cmd);
@@ -592,6 +617,7 @@ class Harness {
   void idle() {
     const Snapshot before = snapshot();
     const bool quiet_before = outstanding_.empty();
+    if (save_in_flight(nullptr)) note_tried(before.active);
     tx_.clear();
     (void)node_->on_idle(now_ns());
     check_capture();
