@@ -645,7 +645,11 @@ class Harness {
   // The tuning host, which has the key: over CAN when the node answers the security frames
   // (FirmwareNode does), else straight on the session the node gates with.
   void legitimate_unlock() {
-    can_.accept_left = -1;  // the host waits for a bus that takes frames
+    // The host waits for a bus that takes frames and for the answers still due (else its
+    // challenge request may find the inbox full, and the CHALLENGE it sees be an older one that
+    // a queued UNLOCK_RESPONSE has used up).
+    can_.accept_left = -1;
+    if (!outstanding_.empty()) idle();
     CanFrame q{};
     q.id = protocol::frame_id(sec::kSecurityRequestBase, kNode);
     q.length = sec::encode(sec::SecurityRequest{sec::SecurityCommand::challenge_request, 1}, q.data.data());
