@@ -25,6 +25,13 @@
 #include "stm32_common/fdcan.hpp"
 #include "stm32g4/chip.hpp"
 
+// GCC 12 at -O3 reports a dangling pointer to a braced temporary in Drive's constructor (the store's
+// Where and the flash Config are copied by value: DriveStore, StmFlash and Fdcan keep copies; ASan
+// finds no use after scope in the debug build).
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
+#pragma GCC diagnostic ignored "-Wdangling-pointer"
+#endif
+
 namespace {
 namespace s = hddservo::stm32;
 namespace f = hddservo::stm32::fdcan;
