@@ -340,6 +340,22 @@ HDDSERVO_PART void derive_baselines(const ParamSet& set, const control::PidConfi
       control::Unit::from_raw((1 << 30) - fixed::exp_neg(fixed::Arg24::from_raw(static_cast<std::int32_t>(q_q24))).raw);
 }
 
+// Loop measurement: the amplitude at most half the DAC range (the command keeps the other half);
+// injection needs a running controller (with none, d would drive the actuator open loop).
+HDDSERVO_PART void derive_injection(const ParamSet& set, control::Volts u_max, LoopConfig& out, Checker& check) {
+  out.inject_kind = static_cast<InjectionKind>(set.get<ParamId::inject_kind>());
+  InjectionConfig& c = out.injection;
+  c.amplitude = control::Volts::from_raw(set.get<ParamId::inject_amplitude>());
+  c.phase_step = injection_phase_step(set.get<ParamId::inject_freq>());
+  // duration (Q16 s) * 10^4 samples/s: at most 6e6 samples.
+  c.samples = static_cast<std::uint32_t>(
+      fixed::shift_right_round(std::int64_t{set.get<ParamId::inject_duration>()} * control::kSampleRate_Hz, 16));
+  c.prbs_hold = static_cast<std::uint16_t>(set.get<ParamId::inject_prbs_hold>());
+  if (out.inject_kind == InjectionKind::off) return;
+  check.require<ParamId::inject_kind>(out.mode != ControllerMode::off);
+  check.require<ParamId::inject_amplitude>(c.amplitude.raw <= u_max.raw / 2);
+}
+
 }  // namespace
 
 params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out) {
@@ -362,6 +378,8 @@ params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out
   out.pid.u_max = u_max;
   derive_baselines(set, out.pid, out.velocity, out, check);
   out.nn_freeze = static_cast<std::uint8_t>(set.get<ParamId::nn_freeze>());
+  out.u_max = u_max;
+  derive_injection(set, u_max, out, check);
 
   if (!check.ok) return params::SetCheck{ParamStatus::inconsistent, check.bad_index};
   return params::SetCheck{};

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 
+#include "app/injection.hpp"
 #include "control/adaptive_nn.hpp"
 #include "control/pid.hpp"
 #include "control/pid_dob.hpp"
@@ -25,6 +26,7 @@ struct IoConfig {
 // register (the NN configuration is ~350 bytes and is addressed through its own pointer).
 struct LoopConfig {
   ControllerMode mode = ControllerMode::off;
+  InjectionKind inject_kind = InjectionKind::off;  // in the padding after mode: no offset moves
   IoConfig io;
   control::VelocityConfig velocity;
   control::ReferenceConfig reference;
@@ -33,6 +35,8 @@ struct LoopConfig {
   control::PidFfConfig pid_ff;  // benchmark baselines (docs/benchmark.md)
   control::PidDobConfig pid_dob;
   std::uint8_t nn_freeze = 0;  // ablation bit mask (ServoLoop::freeze_nn_estimates)
+  InjectionConfig injection;   // read only while inject_kind is not off
+  control::Volts u_max{};      // the DAC range: c + d must stay inside it
 };
 
 // Validates the whole set (every value in range, then the cross-parameter conditions) and

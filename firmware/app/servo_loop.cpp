@@ -20,6 +20,9 @@ params::SetCheck ServoLoop::stage(const params::ParamSet& set) {
   // so a refused set may leave it half-written (the active and published sets are untouched).
   const params::SetCheck check = derive_loop_config(set, configs_[inactive]);
   if (!check.ok()) return check;
+  // A measurement on a faulted drive is refused (faults: a byte of the last record, never torn).
+  if (configs_[inactive].inject_kind != InjectionKind::off && last_.faults != kFaultNone)
+    return params::SetCheck{params::ParamStatus::wrong_state, params::kIndex<params::ParamId::inject_kind>};
   params_[inactive] = set;
   latest_ = inactive;
   pending_.store(true, std::memory_order_release);  // step() may swap from here on
@@ -40,6 +43,18 @@ void ServoLoop::take_pending_commit() {
     if (after.mode == ControllerMode::pid_dob) pid_dob_.reset();
   }
   if (after.reference.type != before.reference.type) reference_.reset();
+  // Every commit with injection on starts a run; one without ends it. Stop requests made before
+  // the run do not count.
+  if (after.inject_kind != InjectionKind::off) [[unlikely]] {
+    injection_.start();
+    injecting_ = true;
+    stop_served_ = stop_requests_.load(std::memory_order_acquire);
+    injection_state_.store(InjectionState::running, std::memory_order_release);
+  } else if (before.inject_kind != InjectionKind::off) [[unlikely]] {
+    injecting_ = false;
+    last_.d = {};
+    injection_state_.store(InjectionState::idle, std::memory_order_release);
+  }
   active_ = next;
   config_ = &after;
   generation_.store(generation_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
@@ -56,6 +71,36 @@ void ServoLoop::freeze_nn_estimates(std::uint8_t mask) {
   if (mask & 8u) est.w_scaled.fill(0);
   if (mask & 16u) est.c_hat = {};
   if (mask & 32u) est.theta_hat = {};
+}
+
+void ServoLoop::end_injection(InjectionState why) {
+  injecting_ = false;
+  injection_state_.store(why, std::memory_order_release);
+}
+
+// u = c + d while a run lasts; it ends on a latched fault, a stop request, its duration, or a d
+// that would take the command out of the DAC range (that sample then goes out without d).
+control::Volts ServoLoop::inject(const LoopConfig& c, control::Volts u) {
+  control::Volts d{};
+  if (injecting_) {
+    if (faults_ != kFaultNone) {
+      end_injection(InjectionState::stopped_fault);
+    } else if (const std::uint32_t n = stop_requests_.load(std::memory_order_acquire); n != stop_served_) {
+      stop_served_ = n;
+      end_injection(InjectionState::stopped_request);
+    } else if (c.injection.samples != 0 && injection_.count() >= c.injection.samples) {
+      end_injection(InjectionState::done);
+    } else {
+      d = injection_.next(c.inject_kind, c.injection);
+      const std::int64_t sum = std::int64_t{u.raw} + d.raw;
+      if (sum > c.u_max.raw || sum < -std::int64_t{c.u_max.raw}) {
+        d = {};
+        end_injection(InjectionState::stopped_saturation);
+      }
+    }
+  }
+  last_.d = d;
+  return control::Volts::from_raw(u.raw + d.raw);
 }
 
 std::int16_t ServoLoop::step(std::int32_t adc_counts) {
@@ -108,6 +153,8 @@ std::int16_t ServoLoop::step(std::int32_t adc_counts) {
   } else if (mode == ControllerMode::pid_dob) {
     u = pid_dob_.step(in, c.pid_dob);
   }
+  if (c.inject_kind != InjectionKind::off) [[unlikely]]
+    u = inject(c, u);
   const std::int16_t dac = fixed::apply_sat(c.io.volts_to_dac, u);
 
   SampleRecord& rec = last_;

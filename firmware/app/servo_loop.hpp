@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "app/injection.hpp"
 #include "app/loop_config.hpp"
 #include "control/adaptive_nn.hpp"
 #include "control/pid.hpp"
@@ -48,6 +49,7 @@ struct SampleRecord {
   std::int16_t dac_counts = 0;
   ControllerMode mode = ControllerMode::off;
   std::uint8_t faults = kFaultNone;
+  control::Volts d{};  // the injected test signal (docs/frf.md), included in u; 0 without injection
 };
 
 class ServoLoop {
@@ -56,7 +58,8 @@ class ServoLoop {
 
   // --- background context ------------------------------------------------------------------
   // Validates and publishes a parameter set for the next sample boundary. Refused with
-  // wrong_state while a previous set has not been taken by step() yet; on any refusal the
+  // wrong_state while a previous set has not been taken by step() yet, and a set with injection on
+  // while a fault is latched (wrong_state naming inject_kind); on any refusal the
   // active and the published sets are unchanged and the verdict names the parameter.
   [[nodiscard]] params::SetCheck stage(const params::ParamSet& set);
   bool commit_pending() const { return pending_.load(std::memory_order_acquire); }
@@ -71,6 +74,9 @@ class ServoLoop {
   void set_adaptation_enabled(bool on) { adapt_.store(on, std::memory_order_release); }
   void request_adaptation_reset() { bump(reset_requests_); }
   void clear_faults() { bump(clear_requests_); }
+  // Ends a running injection (d = 0 from the next sample on); ServoApp::safe_state() calls it.
+  void stop_injection() { bump(stop_requests_); }
+  InjectionState injection_state() const { return injection_state_.load(std::memory_order_acquire); }
 
   // --- sample interrupt -----------------------------------------------------------------------
   std::int16_t step(std::int32_t adc_counts);
@@ -85,6 +91,8 @@ class ServoLoop {
  private:
   void take_pending_commit();
   void freeze_nn_estimates(std::uint8_t mask);
+  [[gnu::noinline]] control::Volts inject(const LoopConfig& c, control::Volts u);
+  void end_injection(InjectionState why);
 
   static void bump(std::atomic<std::uint32_t>& counter) {
     counter.store(counter.load(std::memory_order_relaxed) + 1, std::memory_order_release);
@@ -114,6 +122,12 @@ class ServoLoop {
   control::AdaptiveNnController nn_;
   control::PidFfController pid_ff_;  // benchmark baselines
   control::PidDobController pid_dob_;
+  // Loop measurement: read by step() only while injection is on, so it lives after step()'s state.
+  InjectionGenerator injection_;
+  bool injecting_ = false;
+  std::atomic<InjectionState> injection_state_{InjectionState::idle};
+  std::atomic<std::uint32_t> stop_requests_{0};
+  std::uint32_t stop_served_ = 0;
   // Background only (stage(), params()): the buffer holding the last published set. Not read by
   // step(), so it lives after step()'s state.
   std::uint8_t latest_ = 0;

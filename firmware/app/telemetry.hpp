@@ -45,6 +45,7 @@ inline TelemetrySample telemetry_sample(const ServoLoop& loop) {
   set(Signal::phi_hat, static_cast<std::int32_t>(est.phi_hat.raw >> 32));
   set(Signal::faults, r.faults);
   set(Signal::generation, static_cast<std::int32_t>(r.generation));
+  set(Signal::d, r.d.raw);
   return s;
 }
 

@@ -157,6 +157,7 @@ class ServoApp {
   // Background context: the images' fault handlers use the board's register-level safe state.
   void safe_state() {
     board_.dac.write_zero();
+    loop_.stop_injection();  // a loop measurement does not resume after the safe state
     safe_zero_ = true;
     safe_zero_samples_ = samples();
     if constexpr (kWriteLockFitted) {

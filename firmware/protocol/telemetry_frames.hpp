@@ -60,12 +60,17 @@ enum class Signal : std::uint8_t {
   w_hat_max = 8,    // max_i |W_hat_i|, high words: Q27 V (formed in the background: telemetry only)
   faults = 9,       // app::FaultFlags (u8)
   generation = 10,  // commit generation (u32)
+  d = 11,           // Q27 V: the injected test signal (docs/frf.md), included in u
 };
-inline constexpr std::uint8_t kSignalCount = 11;
-// Signals a mask may select (bit i = signal i; bit 0, k, is implicit in telemetry and in capture).
-inline constexpr std::uint16_t kSelectableMask = static_cast<std::uint16_t>(((1u << kSignalCount) - 1u) & ~1u);
-// Signals the 10 kHz capture can record (w_hat_max is a 49-node reduction: not in the step).
-inline constexpr std::uint16_t kCapturableMask = static_cast<std::uint16_t>(kSelectableMask & ~(1u << 8));
+inline constexpr std::uint8_t kSignalCount = 12;
+// Signals a stream may select (bit i = signal i; bit 0, k, is implicit in telemetry and in
+// capture): d is capture-only (a measurement needs every sample of it; the stream's bus budget and
+// its figures stay those of the ten loop signals).
+inline constexpr std::uint16_t kSelectableMask = static_cast<std::uint16_t>(((1u << 11) - 1u) & ~1u);
+// Signals the 10 kHz capture can record (w_hat_max is a 49-node reduction: not in the step), d
+// included.
+inline constexpr std::uint16_t kCapturableMask =
+    static_cast<std::uint16_t>((kSelectableMask & ~(1u << 8)) | (1u << static_cast<unsigned>(Signal::d)));
 
 struct SignalInfo {
   std::string_view name;
@@ -85,6 +90,7 @@ inline constexpr SignalInfo kSignalInfo[kSignalCount] = {
     {"w_hat_max", "V", 27, true},
     {"faults", "", 0, false},
     {"generation", "", 0, false},
+    {"d", "V", 27, true},
 };
 
 constexpr int popcount16(std::uint16_t m) {

@@ -197,14 +197,16 @@ TEST(Telemetry, EveryDroppedFrameIsCountedAndTheRestStillLandsInItsRow) {
 
 TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   TelemetryRig rig(2, params::Scenario::step5);
-  const std::uint16_t mask = protocol::kCapturableMask;  // all nine capturable signals
+  const std::uint16_t mask = protocol::kCapturableMask;  // every capturable signal (ten, d included)
+  const auto n_signals = static_cast<std::uint32_t>(protocol::popcount16(mask));
+  ASSERT_EQ(n_signals, 10u);
   const std::uint16_t samples = 1500;
   ASSERT_EQ(rig.ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, hil::raw_value(Signal::x_d, 0.25)}).status,
             params::ParamStatus::ok);
   const auto arm = rig.ask(
       {TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(protocol::Trigger::step), 0, 0});
   ASSERT_EQ(arm.status, params::ParamStatus::ok);
-  EXPECT_EQ(arm.data, app::kCaptureWords / 9);
+  EXPECT_EQ(arm.data, app::kCaptureWords / n_signals);
   EXPECT_EQ(rig.ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}).arg,
             static_cast<std::uint8_t>(protocol::CaptureState::armed));
   for (int k = 0; k < 6000; ++k) rig.sample(std::int64_t{k} * 100000);
@@ -223,7 +225,7 @@ TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   for (std::uint16_t at = 0; at < samples; at = static_cast<std::uint16_t>(at + 100)) {
     const auto up = rig.ask({TelemetryCommand::capture_upload, 0, at, 100, 0, 0, 0});
     ASSERT_EQ(up.status, params::ParamStatus::ok);
-    EXPECT_EQ(up.data, 900u);
+    EXPECT_EQ(up.data, 100u * n_signals);
     rig.idle(100);
     std::size_t n = 0;
     for (const auto& f : rig.capture)
@@ -247,7 +249,7 @@ TEST(Telemetry, TriggeredCaptureUploadsTheFirmwaresWordsBitForBit) {
   }
   const std::string csv = host.csv(first);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "k,t_s,e_um,x_um,x_d_um,u_V,sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,faults,generation");
+            "k,t_s,e_um,x_um,x_d_um,u_V,sigma_hat_V_s_per_um,m_hat_V_s2_per_um,phi_hat_V,faults,generation,d_V");
 }
 
 TEST(Telemetry, BadRequestsAreRefusedNamingWhatAndChangeNothing) {

@@ -84,9 +84,13 @@ TEST(ParamStore, ExplicitLayoutAndBadLayouts) {
   EXPECT_EQ(overlap.save(variant(1)).status, SaveStatus::bad_layout);
   EXPECT_EQ(overlap.load().status, LoadStatus::defaults_flash_error);
   EXPECT_FALSE(Store(flash, 7, 8).layout_ok());
-  EmulatedFlash small(64, 8);
-  EXPECT_FALSE(Store(small, 0, 1).layout_ok()) << "a slot spans 3 pages of 64 bytes";
-  EXPECT_TRUE(Store(small, 0, 3).layout_ok());
+  // A slot spans several pages of 64 bytes (as many as the table's size needs): slot B must start
+  // after them.
+  const std::uint32_t pages = (persist::kSlotBytes + 63) / 64;
+  ASSERT_GE(pages, 2u);
+  EmulatedFlash small(64, 2 * pages);
+  EXPECT_FALSE(Store(small, 0, pages - 1).layout_ok()) << "a slot spans " << pages << " pages of 64 bytes";
+  EXPECT_TRUE(Store(small, 0, pages).layout_ok());
 }
 
 TEST(ParamStore, CorruptionOfEitherSlotFallsBackToTheOther) {

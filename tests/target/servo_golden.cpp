@@ -6,7 +6,7 @@
 // host twin prints the same lines), to find where a mismatch starts.
 // With `telemetry`, each step is followed by TelemetryService::on_sample() as in the images'
 // sample interrupt (drive/servo_app.hpp; a 512-word capture, the images' size), in its most
-// expensive configuration: streaming all ten signals at decimation 1 and a capture of all nine
+// expensive configuration: streaming all ten signals at decimation 1 and a capture of all ten
 // capturable signals, re-armed as soon as it is done (triggers `now` and `step` in turn, so the
 // arm request, the trigger test, the firing and the recording all occur). Between samples the
 // "background" drains the telemetry ring (untimed), so every sample is stored. Printed as

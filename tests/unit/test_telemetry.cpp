@@ -130,7 +130,7 @@ TEST(TelemetryRing, RefusedStartsChangeNothing) {
   app::Telemetry t;
   EXPECT_EQ(t.start(1u << 1, 0), params::ParamStatus::out_of_range);
   EXPECT_EQ(t.start(1u << 0, 1), params::ParamStatus::unknown_id);  // k is implicit
-  EXPECT_EQ(t.start(1u << 11, 1), params::ParamStatus::unknown_id);
+  EXPECT_EQ(t.start(1u << protocol::kSignalCount, 1), params::ParamStatus::unknown_id);
   EXPECT_EQ(t.start(0, 1), params::ParamStatus::malformed);
   EXPECT_FALSE(t.running());
 }

@@ -18,7 +18,7 @@ struct EnumName {
   std::int32_t value;
   std::string_view name;
 };
-constexpr std::array<EnumName, 10> kEnumNames{{
+constexpr std::array<EnumName, 13> kEnumNames{{
     {ParamId::controller, 0, "off"},
     {ParamId::controller, 1, "pid"},
     {ParamId::controller, 2, "nn"},
@@ -29,6 +29,9 @@ constexpr std::array<EnumName, 10> kEnumNames{{
     {ParamId::ref_type, 0, "constant"},
     {ParamId::ref_type, 1, "sine"},
     {ParamId::ref_type, 2, "square"},
+    {ParamId::inject_kind, 0, "off"},
+    {ParamId::inject_kind, 1, "sine"},
+    {ParamId::inject_kind, 2, "prbs"},
 }};
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
