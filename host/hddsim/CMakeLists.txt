@@ -6,7 +6,7 @@ find_package(CLI11 REQUIRED)
 
 # The pieces tests use directly (CSV input, atomic output, gnuplot), and the subcommands.
 add_library(hddsim_lib STATIC
-  io.cpp
+ 
   replay.cpp
   frf_command.cpp
   hysteresis_command.cpp

@@ -4,10 +4,15 @@
 //   hddsim closed-loop --plant hdd --controller nn --scenario sine200 [--duration-s 1.5]
 //                      [--params gains.toml] [--set nn_k=5e-5] [--out fw.csv] [--plant-out plant.csv]
 // Columns of both CSVs: docs/csv.md.
+// With --inject sine: the loop measurement instead (docs/frf.md), a stepped sine injected at the
+// firmware's injection point, L, S, T, P, crossover and margins, beside the analytic loop:
+//   hddsim closed-loop --plant hdd --controller pid --inject sine --no-friction [--inject-amplitude-v 0.05]
+//                      [--fmin-hz 20 --fmax-hz 3000 --points 30] --frf-out frf.csv [--png bode.png]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -17,6 +22,9 @@
 #include "hostlib/cli.hpp"
 #include "hostlib/output_file.hpp"
 #include "hostlib/param_file.hpp"
+#include "loop/inject_run.hpp"
+#include "loop/loop_frf.hpp"
+#include "loop/margins.hpp"
 #include "loop/metrics.hpp"
 #include "loop/trajectory.hpp"
 #include "params/scenarios.hpp"
@@ -31,7 +39,79 @@ struct ClosedLoopOptions {
   double duration_s = 1.5, transient_s = 0.5, settle_band = 0.05;
   bool no_delay = false;
   bool transient_given = false;
+  // --inject
+  std::string inject, frf_out, png;
+  std::vector<double> inject_amplitudes_V;
+  double knee_Hz = 670, amplitude_max_V = 2.0, fmin_Hz = 20, fmax_Hz = 3000, settle_s = 0.05, measure_s = 0.2;
+  int points = 30, refine = 4;
+  bool no_friction = false, freeze_adaptation = false;
 };
+
+std::string margins_text(double fc, double pm, double gm, double gm_f, double ms, double ms_f) {
+  return fmt::format(
+      "crossover {:.2f} Hz, PM {:.2f} deg, GM {:.2f} dB at {:.1f} Hz, peak |S| {:.3f} ({:.2f} dB) at {:.1f} Hz", fc, pm,
+      gm, gm_f, ms, 20 * std::log10(ms), ms_f);
+}
+
+int run_injection(const ClosedLoopOptions& o, hddservo::sim::PlantParams plant, const hddservo::params::ParamSet& set) {
+  using namespace hddservo;
+  if (o.inject != "sine")
+    throw std::invalid_argument(fmt::format("--inject: '{}' is not measured in-process yet (sine)", o.inject));
+  if (o.fmax_Hz < o.fmin_Hz)
+    throw std::invalid_argument(fmt::format("--fmax-hz {} is below --fmin-hz {}", o.fmax_Hz, o.fmin_Hz));
+  if (o.no_friction) plant.friction.enabled = false;
+  const std::vector<double> amplitudes =
+      o.inject_amplitudes_V.empty() ? std::vector<double>{0.1} : o.inject_amplitudes_V;
+  const std::string friction = plant.friction.enabled ? "" : " (friction off)";
+  std::vector<std::pair<std::string, std::vector<loop::FrfPoint>>> sweeps;
+  std::string csv;
+  for (double amplitude : amplitudes) {
+    loop::InjectOptions io;
+    io.amplitude_V = amplitude;
+    io.knee_Hz = o.knee_Hz;
+    io.amplitude_max_V = o.amplitude_max_V;
+    io.settle_s = o.settle_s;
+    io.measure_s = o.measure_s;
+    io.computational_delay = !o.no_delay;
+    io.adaptation = !o.freeze_adaptation;
+    loop::SimulatedFrf rig(plant, set, io);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<loop::FrfPoint> pts = loop::stepped_sine(
+        loop::log_frequencies(o.fmin_Hz, o.fmax_Hz, o.points), [&](double f) { return rig.measure(f); }, o.refine,
+        [](const loop::FrfPoint& p) {
+          fmt::print("  {:8.2f} Hz  |L| {:7.2f} dB {:8.2f} deg  |S| {:7.2f} dB  |P| {:7.2f} dB  coherence {:.4f}\n",
+                     p.f_Hz, 20 * std::log10(std::abs(p.L)), std::arg(p.L) * 180 / std::numbers::pi,
+                     20 * std::log10(std::abs(p.S)), 20 * std::log10(std::abs(p.P)), p.coherence());
+        });
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const loop::FrfMargins mm = loop::frf_margins(pts);
+    fmt::print("closed-loop --inject sine: {} points, {:.2f} s simulated in {:.2f} s wall; {} loop on {}{}, d {} V\n",
+               pts.size(), rig.samples_run() * 1e-4, wall_s, o.controller, plant.name, friction, amplitude);
+    fmt::print("  measured: {}\n", margins_text(mm.crossover_Hz, mm.phase_margin_deg, mm.gain_margin_dB,
+                                                mm.gain_margin_Hz, mm.peak_sensitivity, mm.peak_sensitivity_Hz));
+    csv +=
+        loop::frf_csv(pts, fmt::format("hddsim closed-loop --inject sine: {} on {}{}, d = {} V (x (f/{} Hz)^2 above, "
+                                       "<= {} V)",
+                                       o.controller, plant.name, friction, amplitude, o.knee_Hz, o.amplitude_max_V));
+    sweeps.emplace_back(fmt::format("d {} V", amplitude), pts);
+  }
+  std::vector<loop::FrfPoint> model;
+  try {
+    const loop::LoopModel lm = loop::loop_model(plant, set);
+    const loop::Margins am = loop::compute_margins(lm);
+    fmt::print("  analytic (friction off): {}\n",
+               margins_text(am.crossover_Hz, am.phase_margin_deg, am.gain_margin_dB, am.gain_margin_Hz,
+                            am.peak_sensitivity, am.peak_sensitivity_Hz));
+    for (double f : loop::log_frequencies(o.fmin_Hz, o.fmax_Hz, 400)) model.push_back(loop::model_point(lm, f));
+  } catch (const std::invalid_argument&) {
+    // a controller without a linear model (off): no analytic curves
+  }
+  const std::string title =
+      fmt::format("hddsim closed-loop --inject sine: {} on {}{}", o.controller, plant.name, friction);
+  if (!o.frf_out.empty()) hostlib::write_file_atomically(o.frf_out, csv);
+  if (!o.png.empty()) loop::write_bode_png_series(o.png, title, sweeps, model);
+  return 0;
+}
 
 int run_closed_loop(ClosedLoopOptions o) {
   using namespace hddservo;
@@ -55,6 +135,7 @@ int run_closed_loop(ClosedLoopOptions o) {
     text += s.substr(0, eq) + " = " + s.substr(eq + 1) + "\n";
   }
   set = hostlib::parse_param_text(text, "command line", set);
+  if (!o.inject.empty()) return run_injection(o, plant, set);
   const auto samples = static_cast<std::uint32_t>(std::llround(o.duration_s * 1e4));
   const auto t0 = std::chrono::steady_clock::now();
   const loop::InProcessRun run = loop::run_in_process(plant, set, samples, !o.no_delay);
@@ -116,6 +197,33 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
   sub->add_option("--plant-out", options->plant_out, "plant view of every sample (CSV, exact: hashes compare runs)")
       ->check(output_file());
   sub->add_flag("--no-delay", options->no_delay, "no one-sample computational delay");
+  sub->add_option("--inject", options->inject, "loop measurement instead of the scenario (docs/frf.md): sine")
+      ->check(CLI::IsMember({"sine"}));
+  sub->add_option("--inject-amplitude-v", options->inject_amplitudes_V,
+                  "--inject: amplitude of d up to the knee (default 0.1; several, comma-separated: one sweep each)")
+      ->delimiter(',')
+      ->check(in_range(1e-6, 2.5, "V"));
+  sub->add_option("--inject-knee-hz", options->knee_Hz,
+                  "--inject: above this, the amplitude grows as (f / knee)^2 (0: constant)")
+      ->check(in_range(0, 5000, "Hz"));
+  sub->add_option("--inject-max-v", options->amplitude_max_V, "--inject: the shaped amplitude's limit")
+      ->check(in_range(1e-6, 2.5, "V"));
+  sub->add_option("--fmin-hz", options->fmin_Hz, "--inject: lowest frequency")->check(in_range(1, 4999, "Hz"));
+  sub->add_option("--fmax-hz", options->fmax_Hz, "--inject: highest frequency")->check(in_range(1, 4999, "Hz"));
+  sub->add_option("--points", options->points, "--inject: log-spaced frequencies")->check(in_range(1, 10000));
+  sub->add_option("--refine", options->refine, "--inject: bisections around each crossover / -180 deg crossing")
+      ->check(in_range(0, 20));
+  sub->add_option("--settle-s", options->settle_s, "--inject: settling after each frequency step")
+      ->check(in_range(0, 60, "s"));
+  sub->add_option("--measure-s", options->measure_s, "--inject: analysed window per frequency")
+      ->check(in_range(1e-3, 60, "s"));
+  sub->add_flag("--no-friction", options->no_friction, "--inject: the LuGre friction off");
+  sub->add_flag("--freeze-adaptation", options->freeze_adaptation,
+                "--inject: the NN law's estimates held at zero (its linear part: the analytic model's)");
+  sub->add_option("--frf-out", options->frf_out, "--inject: L, S, T, P per frequency (CSV, docs/frf.md)")
+      ->check(output_file());
+  sub->add_option("--png", options->png, "--inject: Bode plot of L, S, T, P with the analytic loop (gnuplot)")
+      ->check(output_file());
   sub->callback([options, &action] { action = [options] { return run_closed_loop(*options); }; });
 }
 

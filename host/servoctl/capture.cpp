@@ -89,96 +89,112 @@ int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t no
     fmt::print(stderr, "servoctl capture: {}\n", e.what());
     return hostlib::code(hostlib::Exit::bad_input);
   }
-  const auto samples = static_cast<std::uint16_t>(cli.samples);
-  const auto n_signals = static_cast<std::uint32_t>(protocol::popcount16(mask));
   std::unique_ptr<TelemetryLink> link;
   try {
     link = std::make_unique<TelemetryLink>(bus, node, timeout);
   } catch (...) {
     return exit_code_for_current_exception();  // NoCan: 4
   }
-  hil::CaptureAssembler got(mask, samples);
+  try {
+    const CaptureRequest request{mask,        static_cast<std::uint16_t>(cli.samples),
+                                 trig.kind,   trig.signal,
+                                 trig.level,  cli.wait_s,
+                                 cli.signals, cli.trigger};
+    const CaptureResult got = capture_signals(*link, request, "capture", true);
+    hostlib::write_file_atomically(cli.out, got.data->csv(got.first_index));
+    fmt::print(stderr,
+               "servoctl capture: {} samples from index {} into {}; {} chunk(s) asked again, {} sample(s) missing, {} "
+               "inconsistent frame(s)\n",
+               cli.samples, got.first_index, cli.out, got.retries, got.missing, got.data->inconsistent());
+    return hostlib::code(got.missing || got.data->inconsistent() ? hostlib::Exit::data_lost : hostlib::Exit::ok);
+  } catch (...) {
+    return exit_code_for_current_exception();
+  }
+}
+
+CaptureResult capture_signals(TelemetryLink& link_ref, const CaptureRequest& r, const char* who, bool progress) {
+  TelemetryLink* link = &link_ref;
+  const std::uint16_t mask = r.mask;
+  const std::uint16_t samples = r.samples;
+  const auto n_signals = static_cast<std::uint32_t>(protocol::popcount16(mask));
+  CaptureResult result;
+  result.data = std::make_unique<hil::CaptureAssembler>(mask, samples);
+  hil::CaptureAssembler& got = *result.data;
   const TelemetryLink::OnValue on_value = [&](std::uint32_t base, const protocol::ValueFrame& v) {
     if (base == protocol::kCaptureDataBase) got.add(v);
   };
-  std::uint32_t first_index = 0;
-  try {
-    if (trig.kind != Trigger::now) {
-      const auto l = link->ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, trig.level}, on_value);
+  {
+    if (r.trigger != Trigger::now) {
+      const auto l = link->ask({TelemetryCommand::capture_level, 0, 0, 0, 0, 0, r.level}, on_value);
       if (l.status != params::ParamStatus::ok)
-        throw Refused(fmt::format("capture level: refused: {}", params::to_string(l.status)));
+        throw Refused(fmt::format("{}: refused: capture level: {}", who, params::to_string(l.status)));
     }
-    const auto a = link->ask({TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(trig.kind),
-                              static_cast<std::uint8_t>(trig.signal), 0},
+    const auto a = link->ask({TelemetryCommand::capture_arm, 0, mask, samples, static_cast<std::uint8_t>(r.trigger),
+                              static_cast<std::uint8_t>(r.trigger_signal), 0},
                              on_value);
+    result.capacity = a.data;
     if (a.status == params::ParamStatus::out_of_range)
       throw Refused(
-          fmt::format("capture: refused: {} samples of {} signal(s) do not fit the drive's capture buffer (at most {} "
+          fmt::format("{}: refused: {} samples of {} signal(s) do not fit the drive's capture buffer (at most {} "
                       "samples of {} signal(s))",
-                      cli.samples, n_signals, a.data, n_signals));
+                      who, samples, n_signals, a.data, n_signals));
     if (a.status != params::ParamStatus::ok)
-      throw Refused(fmt::format("capture: refused: {} (signals {}, trigger {})", params::to_string(a.status),
-                                cli.signals, cli.trigger));
-    fmt::print(stderr, "servoctl capture: armed: {} samples of {} at 10 kHz, trigger {}\n", samples, cli.signals,
-               cli.trigger);
+      throw Refused(fmt::format("{}: refused: {} (signals {}, trigger {})", who, params::to_string(a.status), r.signals,
+                                r.trigger_text));
+    if (progress)
+      fmt::print(stderr, "servoctl {}: armed: {} samples of {} at 10 kHz, trigger {}\n", who, samples, r.signals,
+                 r.trigger_text);
     // Wait for the trigger and the recording.
     const auto give_up =
-        std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(cli.wait_s * 1e9));
+        std::chrono::steady_clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(r.wait_s * 1e9));
     std::uint8_t last_state = 0xFF;
     std::uint32_t last_shown = 0;
     for (;;) {
       const auto s = link->ask({TelemetryCommand::capture_status, 0, 0, 0, 0, 0, 0}, on_value);
-      if (s.arg != last_state || s.data >= last_shown + samples / 10u + 1u) {
-        fmt::print(stderr, "servoctl capture: {}, {}/{} samples\n", state_name(s.arg), s.data, samples);
+      if (progress && (s.arg != last_state || s.data >= last_shown + samples / 10u + 1u)) {
+        fmt::print(stderr, "servoctl {}: {}, {}/{} samples\n", who, state_name(s.arg), s.data, samples);
         last_state = s.arg;
         last_shown = s.data;
       }
       if (s.arg == static_cast<std::uint8_t>(CaptureState::done)) break;
       if (s.arg == static_cast<std::uint8_t>(CaptureState::idle))
-        throw Refused("capture: the drive reports no capture (aborted by someone else?)");
+        throw Refused(fmt::format("{}: the drive reports no capture (aborted by someone else?)", who));
       if (std::chrono::steady_clock::now() > give_up) {
         (void)link->ask({TelemetryCommand::capture_abort, 0, 0, 0, 0, 0, 0}, on_value);
         throw NoAnswer(
-            fmt::format("capture: {} after {:.1f} s (the drive runs no samples, or the trigger never came); aborted",
-                        state_name(s.arg), cli.wait_s));
+            fmt::format("{}: {} after {:.1f} s (the drive runs no samples, or the trigger never came); aborted", who,
+                        state_name(s.arg), r.wait_s));
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    first_index = link->ask({TelemetryCommand::capture_index, 0, 0, 0, 0, 0, 0}, on_value).data;
+    result.first_index = link->ask({TelemetryCommand::capture_index, 0, 0, 0, 0, 0, 0}, on_value).data;
     // Upload in chunks of at most 128 frames (a receive queue holds them); a chunk with gaps again.
     const std::uint32_t chunk = std::max<std::uint32_t>(1, 128 / n_signals);
-    std::uint32_t retries = 0, shown = 0;
+    std::uint32_t shown = 0;
     for (std::uint32_t first = 0; first < samples;) {
       const std::uint32_t count = std::min<std::uint32_t>(chunk, samples - first);
       bool complete = false;
       for (int attempt = 0; attempt < 4 && !complete; ++attempt) {
-        if (attempt > 0) ++retries;
+        if (attempt > 0) ++result.retries;
         const auto u = link->ask({TelemetryCommand::capture_upload, 0, static_cast<std::uint16_t>(first),
                                   static_cast<std::uint16_t>(count), 0, 0, 0},
                                  on_value);
         if (u.status != params::ParamStatus::ok)
-          throw Refused(fmt::format("capture upload: refused: {}", params::to_string(u.status)));
+          throw Refused(fmt::format("{} upload: refused: {}", who, params::to_string(u.status)));
         // Until every frame of the chunk is in, or 200 ms without any.
         for (int quiet = 0; quiet < 10 && got.missing_in(first, count) > 0; ++quiet)
           link->receive_for(std::chrono::milliseconds(20), on_value, std::chrono::milliseconds(20));
         complete = got.missing_in(first, count) == 0;
       }
       first += count;
-      if (first >= shown + samples / 4u || first == samples) {
-        fmt::print(stderr, "servoctl capture: uploaded {}/{} samples\n", first, samples);
+      if (progress && (first >= shown + samples / 4u || first == samples)) {
+        fmt::print(stderr, "servoctl {}: uploaded {}/{} samples\n", who, first, samples);
         shown = first;
       }
     }
-    const std::uint32_t missing = got.missing_in(0, samples);
-    hostlib::write_file_atomically(cli.out, got.csv(first_index));
-    fmt::print(stderr,
-               "servoctl capture: {} samples from index {} into {}; {} chunk(s) asked again, {} sample(s) missing, {} "
-               "inconsistent frame(s)\n",
-               samples, first_index, cli.out, retries, missing, got.inconsistent());
-    return hostlib::code(missing || got.inconsistent() ? hostlib::Exit::data_lost : hostlib::Exit::ok);
-  } catch (...) {
-    return exit_code_for_current_exception();
+    result.missing = got.missing_in(0, samples);
   }
+  return result;
 }
 
 }  // namespace servoctl

@@ -6,8 +6,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "drive.hpp"
 
@@ -48,6 +51,25 @@ struct ModeCommands {
   std::optional<double> amplitude_um, freq_hz, offset_um;
   void add(CLI::App& app);
   bool run(Drive& drive);
+};
+
+// Stages `writes` (name, value in user units) and commits them as one set; returns the generation
+// the next sample runs with. Refused (nothing applied) while the drive holds other staged changes,
+// or when a write or the commit is refused (the reason and the parameter named).
+std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::string, double>>& writes,
+                               const char* what);
+
+// frf (frf.cpp): the loop measured on the drive (docs/frf.md): a stepped sine injected at the
+// firmware's injection point, each frequency a COMMIT and a capture of e, u and d.
+struct FrfCommand {
+  CLI::App* frf = nullptr;
+  std::string out, png;
+  double amplitude_V = 0.02, knee_Hz = 300, amplitude_max_V = 2.0;
+  double fmin_Hz = 20, fmax_Hz = 3000, settle_s = 0.05, measure_s = 0.2, wait_s = 30;
+  int points = 20, refine = 3;
+  void add(CLI::App& app);
+  // Needs the telemetry link too (bus, node): run() opens it.
+  bool run(Drive& drive, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
 };
 
 }  // namespace servoctl

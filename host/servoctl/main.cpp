@@ -11,6 +11,7 @@
 //   servoctl save | load | defaults   (load and defaults stage a set; commit applies it)
 //   servoctl mode controller off|pid|nn | start pid|nn | stop | reference TYPE [--amplitude-um A]
 //            [--freq-hz F] [--offset-um O] | adaptation freeze|resume|reset
+//   servoctl frf --out frf.csv [--png bode.png] [--amplitude-v 0.02] [--fmin-hz 20 --fmax-hz 3000]  (frf.cpp)
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
 // so servoctl converts user units with the drive's own table, whatever firmware it runs.
@@ -68,6 +69,8 @@ int main(int argc, char** argv) {
   store_commands.add(app);
   ModeCommands mode_commands;
   mode_commands.add(app);
+  FrfCommand frf_command;
+  frf_command.add(app);
   if (const auto status = hostlib::parse_cli(app, argc, argv)) return *status;
   if (telemetry.stream->parsed() || telemetry.capture->parsed()) {
     const auto n = static_cast<std::uint8_t>(node);
@@ -88,7 +91,8 @@ int main(int argc, char** argv) {
   }
   Drive drive(*can, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms));
   try {
-    if (security_commands.run(drive) || store_commands.run(drive) || mode_commands.run(drive)) {
+    if (security_commands.run(drive) || store_commands.run(drive) || mode_commands.run(drive) ||
+        frf_command.run(drive, bus, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms))) {
     } else if (list->parsed()) {
       fmt::print("{:<22} {:<20} {:<26} {}\n", "name", "value", "range", "default");
       for (const auto& p : drive.table()) {

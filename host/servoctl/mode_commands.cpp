@@ -11,9 +11,7 @@
 #include "commands.hpp"
 
 namespace servoctl {
-namespace {
 
-// Stages `writes` and commits them; returns the generation the next sample runs with.
 std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::string, double>>& writes,
                                const char* what) {
   const auto state = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
@@ -42,6 +40,8 @@ std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::st
   }
   return c.data;
 }
+
+namespace {
 
 double law_value(const std::string& law) {
   return law == "off" ? 0 : law == "pid" ? 1 : law == "nn" ? 2 : law == "pid_ff" ? 3 : 4;

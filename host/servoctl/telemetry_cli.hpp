@@ -15,6 +15,7 @@
 
 #include "hal/socketcan/can_socket.hpp"
 #include "drive.hpp"  // NoAnswer, Refused
+#include "hil/telemetry_client.hpp"
 #include "protocol/telemetry_frames.hpp"
 
 namespace servoctl {
@@ -36,6 +37,28 @@ void add_telemetry_commands(CLI::App& app, TelemetryCli& cli);
 // data, 4 CAN setup, 5 frames lost or inconsistent (the CSV is written, missing values empty).
 int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
 int run_capture(const TelemetryCli& cli, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
+
+class TelemetryLink;
+
+// One capture: ARM (with the level first for a triggered one), wait for done (progress on stderr
+// if asked), INDEX, the upload in chunks (a chunk with gaps asked again, up to 4 times).
+struct CaptureRequest {
+  std::uint16_t mask = 0;
+  std::uint16_t samples = 0;
+  protocol::Trigger trigger = protocol::Trigger::now;
+  protocol::Signal trigger_signal = protocol::Signal::k;
+  std::int32_t level = 0;
+  double wait_s = 10.0;
+  std::string signals, trigger_text = "now";  // for the messages
+};
+struct CaptureResult {
+  std::unique_ptr<hil::CaptureAssembler> data;
+  std::uint32_t first_index = 0;
+  std::uint32_t capacity = 0;  // samples of this mask the drive holds
+  std::uint32_t retries = 0, missing = 0;
+};
+// Throws Refused (the drive said no), NoAnswer (no answer, or no recording within wait_s).
+CaptureResult capture_signals(TelemetryLink& link, const CaptureRequest& request, const char* who, bool progress);
 
 // The drive's telemetry commands and data frames on one socket.
 class TelemetryLink {

@@ -1,4 +1,4 @@
-#include "io.hpp"
+#include "hostlib/gnuplot.hpp"
 
 #include <cstdlib>
 #include <fstream>
@@ -10,7 +10,7 @@
 
 extern char** environ;
 
-namespace hddsim {
+namespace hddservo::hostlib {
 std::string gnuplot_quote(const std::string& text) {
   std::string out = "'";
   for (char c : text) {
@@ -45,4 +45,4 @@ void run_gnuplot(const std::string& script) {
     throw std::runtime_error("gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
 }
 
-}  // namespace hddsim
+}  // namespace hddservo::hostlib
