@@ -64,7 +64,7 @@ std::uint32_t stage_and_commit(Drive& drive, const std::vector<std::pair<std::st
 struct FrfCommand {
   CLI::App* frf = nullptr;
   std::string out, png;
-  double amplitude_V = 0.02, knee_Hz = 300, amplitude_max_V = 2.0;
+  double amplitude_V = 0.1, knee_Hz = 670, amplitude_max_V = 2.0;
   double fmin_Hz = 20, fmax_Hz = 3000, settle_s = 0.05, measure_s = 0.2, wait_s = 30;
   int points = 20, refine = 3;
   void add(CLI::App& app);

@@ -82,6 +82,14 @@ expect 2 "not inside the run" "servo-report: transient past the end of a run" --
 # than that (t >= 0.02 s for 0.06 s).
 expect 0 "(t >= 0.50 s)" "hddsim closed-loop: default transient on a 1 s run" -- "$hddsim" closed-loop --duration-s 1
 expect 0 "(t >= 0.02 s)" "hddsim closed-loop: default transient on a short run" -- "$hddsim" closed-loop --duration-s 0.06
+# The loop measurement (docs/frf.md): a few points around the PID's crossover, and its refusals.
+expect 0 "measured: crossover 30" "hddsim closed-loop --inject: PID crossover" -- \
+  "$hddsim" closed-loop --controller pid --inject sine --no-friction --fmin-hz 250 --fmax-hz 400 --points 3 --refine 2
+expect 2 "--fmax-hz 100 is below --fmin-hz 200" "hddsim closed-loop --inject: reversed range" -- \
+  "$hddsim" closed-loop --controller pid --inject sine --fmin-hz 200 --fmax-hz 100
+expect 2 "parameter inject_kind: parameter set is inconsistent" "hddsim closed-loop --inject: the controller off is refused" -- \
+  "$hddsim" closed-loop --controller off --inject sine --fmin-hz 200 --fmax-hz 300 --points 2
+expect 0 "=670" "servoctl frf --help: default knee" -- "$servoctl" frf --help
 expect 0 "| NN | " "servo-report: default transient on a short run" -- "$report" --run "NN=fw.csv" --out-dir r --no-plots
 expect 2 "-1 is outside" "servo-report: --transient-s -1" -- "$report" --run "NN=fw.csv" --out-dir r --transient-s -1 --no-plots
 
