@@ -290,11 +290,30 @@ HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn,
 HDDSERVO_PART void derive_nn_learning(const ParamSet& set, control::AdaptiveNnConfig& nn, Checker& check) {
   const Real T = kSamplePeriod_s;
   check.require<ParamId::nn_k_c>(to_gain(T * param_real<ParamId::nn_k_c>(set), 59 - 14, nn.coulomb_gain));
+  // c^ is held (gain 0) on a sine tone above nn_coulomb_fmax: its gradient step needs the loop's
+  // response from force to r in phase with the force, which fails towards the crossover
+  // (docs/control.md). ref_freq is twice the tone; both are Q16.
+  const std::int64_t fmax_raw = set.get<ParamId::nn_coulomb_fmax>();
+  if (set.get<ParamId::ref_type>() == 1 && fmax_raw > 0 && set.get<ParamId::ref_freq>() > 2 * fmax_raw)
+    nn.coulomb_gain = ScaledGain{0, 0};
   check.require<ParamId::nn_coulomb_layer>(
       to_gain(reciprocal(param_real<ParamId::nn_coulomb_layer>(set)), 30 - 14, nn.inv_coulomb_layer));
   check.require<ParamId::nn_k_theta>(to_gain(T * param_real<ParamId::nn_k_theta>(set), 59 - 14, nn.theta_gain));
   check.require<ParamId::nn_theta_gate>(
       to_gain(reciprocal(param_real<ParamId::nn_theta_gate>(set)), 30 - 14, nn.inv_theta_gate));
+  // Seek mode: V_seek = alpha u_max / (m_nom lambda), the approach velocity from which the linear
+  // zone's exponential braking (lambda^2 e at its edge) needs alpha of the driver's acceleration.
+  // Off (no bound) for alpha = 0, lambda = 0, m_nom = 0 or a V_seek beyond the Q14 range.
+  nn.seek_velocity = control::Velocity_um_s::from_raw(fixed::kInt32Max);
+  const Real alpha = param_real<ParamId::nn_seek_accel>(set);
+  const Real m_nom = param_real<ParamId::nominal_mass>(set);
+  const Real lambda = param_real<ParamId::nn_lambda>(set);
+  if (!is_zero(alpha) && !is_zero(m_nom) && !is_zero(lambda)) {
+    std::int64_t v_raw = 0;
+    if (to_integer(alpha * param_real<ParamId::dac_full_scale>(set) * reciprocal(m_nom * lambda), 14, fixed::kInt32Max,
+                   v_raw))
+      nn.seek_velocity = control::Velocity_um_s::from_raw(static_cast<std::int32_t>(v_raw));
+  }
 }
 
 HDDSERVO_PART void derive_pid(const ParamSet& set, control::PidConfig& pid, Checker& check) {

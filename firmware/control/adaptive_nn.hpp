@@ -2,27 +2,30 @@
 //
 // Discrete-time law, sample k (x_k measured, v_k = velocity estimate, reference x_d, dx_d, ddx_d):
 //   e_k     = x_k - x_d,k                          de_k = v_k - dx_d,k
-//   r_k     = de_k + lambda e_k                                             (7)
-//   ddx_r,k = ddx_d,k - lambda de_k                                         (8)
+//   l_k     = clamp(lambda e_k, +-V_seek)          seek mode: V_seek = alpha u_max / (m_nom lambda)
+//   r_k     = de_k + l_k                                                    (7)
+//   ddx_r,k = ddx_d,k - lambda de_k  (ddx_d,k where l_k is clamped)         (8)
 //   S_k     = S(x_k, v_k)                          RBF grid, eq. (11)
 //   sw_k    = sat(r_k / Phi)  (Phi > 0)  or  sgn(r_k)  (Phi = 0)            boundary layer
 //   psi_k   = sat(dx_d,k / Phi_c)                  direction of the reference velocity
 //   u_k     = sat_DAC( -k r_k + sigma^_k v_k + m^_k ddx_r,k - (W^_k . S_k + phi^_k) sw_k
 //                      + c^_k psi_k - theta^_k )                            (13) + two terms
 // then forward-Euler updates, used from sample k+1 on:
-//   sigma^_k+1 = sigma^_k - T k_sigma (v_k r_k + sigma_sigma sigma^_k)      (15)
-//   m^_k+1     = m^_k     - T k_m (ddx_r,k r_k + sigma_m m^_k)              (16)
+//   sigma^_k+1 = sigma^_k - T k_sigma (v_k r_k + sigma_sigma sigma^_k)      (15)  } held while
+//   m^_k+1     = m^_k     - T k_m (ddx_r,k r_k + sigma_m m^_k)              (16)  } |lambda e| > V_seek/2
 //   phi^_k+1   = min(phi_max, phi^_k + T k_phi (|r_k| - sigma_phi phi^_k))  (17), projected
 //   W^_k+1     = W^_k     + T gamma (S_k |r_k| - sigma_w W^_k)              (18), Gamma = gamma I
-//   c^_k+1     = clamp(c^_k - T k_c r_k psi_k, 0, u_max)                   Coulomb level
+//   c^_k+1     = clamp(c^_k - T k_c r_k psi_k, 0, u_max)                   Coulomb level (k_c = 0
+//                on a sine tone above nn_coulomb_fmax, set at the commit)
 //   theta^_k+1 = clamp(theta^_k + T k_theta rho_k r_k, +-u_max)            integral action in r,
-//                rho_k = 1 - min(1, |dx_r,k| / Phi_theta), dx_r = dx_d - lambda e (eq. 8), while
-//                the reference holds still (dx_d,k = 0; otherwise theta^ is held), and held while
-//                the DAC saturates and the increment would push it further (anti-windup)
+//                rho_k = 1 - min(1, max(|l_k|, |v_k|) / Phi_theta), only while the reference holds
+//                still (dx_d,k = ddx_d,k = 0; otherwise theta^ is held), and held while the DAC
+//                saturates and the increment would push it further (anti-windup)
 // Not in the paper (docs/control.md says why): the projection of phi^ onto [0, phi_max] (phi_max
 // = 0: the DAC range), the Coulomb estimate c^ (a regressor with the friction's sign structure,
-// psi, so that the estimate can also go down: it learns the level instead of bounding it) and
-// theta^ (a constant-force estimate with regressor rho: zero static offset, no windup in slides).
+// psi, so that the estimate can also go down: it learns the level instead of bounding it),
+// theta^ (a constant-force estimate with regressor rho: zero static offset, no windup in slides)
+// and the seek mode (a bounded approach velocity the driver can brake from).
 // Every bound is the DAC range u_max: more than the driver can push cannot be compensated.
 // The leakage factors T k sigma must be < 1 (checked when a parameter set is committed), so the
 // discrete leakage is a contraction like the continuous one.
@@ -56,11 +59,12 @@ struct AdaptiveNnConfig {
   std::uint32_t weight_growth = 1u << 30;  // 1 / (1 - T gamma sigma_w) = weight_growth 2^(weight_growth_shift - 30),
   std::int32_t weight_growth_shift = 0;    //   weight_growth in [2^30, 2^31), the shift in [0, 31]
   bool pure_sign = false;                  // Phi == 0
-  fixed::Gain<Velocity_um_s, Unit> inv_boundary;       // r -> r / Phi
-  fixed::Gain<Velocity_um_s, Unit> inv_coulomb_layer;  // dx_d -> dx_d / Phi_c
-  fixed::Gain<Velocity_um_s, VoltsWide> coulomb_gain;  // r psi -> c^: T k_c
-  fixed::Gain<Velocity_um_s, Unit> inv_theta_gate;     // |dx_r| -> |dx_r| / Phi_theta
-  fixed::Gain<Velocity_um_s, VoltsWide> theta_gain;    // rho r -> theta^: T k_theta
+  fixed::Gain<Velocity_um_s, Unit> inv_boundary;                            // r -> r / Phi
+  fixed::Gain<Velocity_um_s, Unit> inv_coulomb_layer;                       // dx_d -> dx_d / Phi_c
+  fixed::Gain<Velocity_um_s, VoltsWide> coulomb_gain;                       // r psi -> c^: T k_c
+  fixed::Gain<Velocity_um_s, Unit> inv_theta_gate;                          // |dx_r| -> |dx_r| / Phi_theta
+  fixed::Gain<Velocity_um_s, VoltsWide> theta_gain;                         // rho r -> theta^: T k_theta
+  Velocity_um_s seek_velocity = Velocity_um_s::from_raw(fixed::kInt32Max);  // V_seek: lambda e's bound (seek mode)
   VoltsWide estimate_max{};  // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
   Volts u_max{};             // DAC range
   RbfConfig rbf;
@@ -110,9 +114,20 @@ class AdaptiveNnController {
     using fixed::round_to;
     const Position_um e = in.x - in.x_d;
     const Velocity_um_s de = in.v - in.dx_d;
-    const Velocity_um_s lambda_e = round_sat<Velocity_um_s>(c.lambda * e);
+    // Seek mode: lambda e limited to +-V_seek, so far from the target r asks for the approach
+    // velocity V_seek that the driver can brake within the linear zone; there dx_r is constant and
+    // ddx_r = ddx_d.
+    Velocity_um_s lambda_e = round_sat<Velocity_um_s>(c.lambda * e);
+    Accel_um_s2 ddx_r = in.ddx_d;
+    const bool far = lambda_e.raw > (c.seek_velocity.raw >> 1) || lambda_e.raw < -(c.seek_velocity.raw >> 1);
+    if (lambda_e.raw > c.seek_velocity.raw) {
+      lambda_e = c.seek_velocity;
+    } else if (lambda_e.raw < -c.seek_velocity.raw) {
+      lambda_e = -c.seek_velocity;
+    } else {
+      ddx_r = in.ddx_d - round_sat<Accel_um_s2>(c.lambda * de);
+    }
     const Velocity_um_s r = de + lambda_e;
-    const Accel_um_s2 ddx_r = in.ddx_d - round_sat<Accel_um_s2>(c.lambda * de);
     evaluate_rbf_axes(c.rbf, in.x, in.v, gx_, gv_);
 
     // W^ . S and (if adapting) the weight update, in one pass over the nodes.
@@ -160,13 +175,18 @@ class AdaptiveNnController {
       const auto v_r = in.v * r;
       const auto a_r = ddx_r * r;
       auto& est = est_;
-      est.sigma_hat =
-          sub_sat_fast(est.sigma_hat, add_sat_fast(apply(c.sigma_gain, v_r), apply(c.sigma_leak, est.sigma_hat)));
-      est.m_hat = sub_sat_fast(est.m_hat, add_sat_fast(apply(c.mass_gain, a_r), apply(c.mass_leak, est.m_hat)));
+      // sigma^ and m^ are held far from the target (|lambda e| > V_seek / 2): in seek mode ddx_r
+      // = ddx_d, so the acceleration's share of their gradient is missing and the braking's alone,
+      // read through the loop's delays, would push m^ up seek after seek.
+      if (!far) {
+        est.sigma_hat =
+            sub_sat_fast(est.sigma_hat, add_sat_fast(apply(c.sigma_gain, v_r), apply(c.sigma_leak, est.sigma_hat)));
+        est.m_hat = sub_sat_fast(est.m_hat, add_sat_fast(apply(c.mass_gain, a_r), apply(c.mass_leak, est.m_hat)));
+      }
       const VoltsWide phi_next =
           add_sat_fast(est.phi_hat, sub_sat_fast(apply(c.phi_gain, abs_r), apply(c.phi_leak, est.phi_hat)));
       est.phi_hat = fixed::at_most(phi_next, c.phi_max);  // projection onto [0, phi_max] (the leakage keeps phi^ >= 0)
-      learn_friction(c, in.dx_d, lambda_e, r, psi, u_unsat);
+      learn_friction(c, in, lambda_e, r, psi, u_unsat);
     }
     return u;
   }
@@ -266,7 +286,7 @@ class AdaptiveNnController {
 
   // The two updates not in the paper (docs/control.md). Out of line: their temporaries stay off the
   // frame that step() keeps while the weight pass runs (the sample interrupt's stack).
-  [[gnu::noinline]] void learn_friction(const AdaptiveNnConfig& c, Velocity_um_s dx_d, Velocity_um_s lambda_e,
+  [[gnu::noinline]] void learn_friction(const AdaptiveNnConfig& c, const ControlInput& in, Velocity_um_s lambda_e,
                                         Velocity_um_s r, Unit psi, Volts u_unsat) {
     using fixed::add_sat_fast;
     using fixed::apply;
@@ -278,14 +298,14 @@ class AdaptiveNnController {
     const VoltsWide c_next = sub_sat_fast(est.c_hat, apply(c.coulomb_gain, round_sat<Velocity_um_s>(r * psi)));
     est.c_hat =
         VoltsWide::from_raw(c_next.raw < 0 ? 0 : (c_next.raw > c.estimate_max.raw ? c.estimate_max.raw : c_next.raw));
-    // Integral action only while the reference holds still (dx_d = 0: a track, a level of a step):
-    // in motion the residual of r is the friction's hysteresis, which c^ psi and W^ are for, and an
-    // integrator there would wander with it. rho r with rho = 1 - min(1, |dx_r| / Phi_theta)
-    // (dx_r = dx_d - lambda e): near the reference, not during a slide towards it. (A sine's
-    // turnaround sample can round to dx_d = 0: one sample per half period, harmless.)
-    if (dx_d.raw != 0) return;
-    const Velocity_um_s dx_r = dx_d - lambda_e;
-    const auto gate = fixed::apply(c.inv_theta_gate, fixed::magnitude(dx_r));
+    // Integral action only while the reference holds still (dx_d = ddx_d = 0: a track, a level of
+    // a step; a sine's turnaround has dx_d = 0 but not ddx_d): in motion the residual of r is the
+    // friction's hysteresis, which c^ psi and W^ are for, and an integrator there would wander
+    // with it. rho r with rho = 1 - min(1, max(|dx_r|, |v|) / Phi_theta) (dx_r = -lambda e):
+    // near the target and with the head (nearly) still, not while it slides towards it.
+    if (in.dx_d.raw != 0 || in.ddx_d.raw != 0) return;
+    const fixed::Magnitude<Velocity_um_s> far = fixed::magnitude(lambda_e), moving = fixed::magnitude(in.v);
+    const auto gate = fixed::apply(c.inv_theta_gate, far.raw > moving.raw ? far : moving);
     const Unit rho = Unit::from_raw(gate.raw >= kOneWide.raw ? 0 : static_cast<std::int32_t>(kOneWide.raw - gate.raw));
     const auto step_theta = apply(c.theta_gain, round_sat<Velocity_um_s>(r * rho));
     // Anti-windup: u = ... - theta^, so a growing theta^ lowers u; held while saturated that way.

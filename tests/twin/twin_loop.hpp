@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 
 #include "app/loop_config.hpp"
@@ -88,7 +89,7 @@ class TwinLoop {
       control::Velocity_um_s dx_d;
       control::Accel_um_s2 ddx_d;
       reference_.next(config_.reference, x_d, dx_d, ddx_d);
-      reference_still_ = dx_d.raw == 0;
+      reference_still_ = dx_d.raw == 0 && ddx_d.raw == 0;
     }
 
     const double u_max = param<ParamId::dac_full_scale>(p_) * 32767.0 / 32768.0;
@@ -124,8 +125,15 @@ class TwinLoop {
 
   double nn_step(TwinSample& s, double e, double de, double u_max, double T) {
     const double lambda = param<ParamId::nn_lambda>(p_);
-    const double r = de + lambda * e;
-    const double ddx_r = s.ddx_d - lambda * de;
+    // Seek mode: lambda e limited to V_seek = alpha u_max / (m_nom lambda) (docs/control.md).
+    const double alpha = param<ParamId::nn_seek_accel>(p_), m_nom = param<ParamId::nominal_mass>(p_);
+    const double v_seek = alpha > 0 && m_nom > 0 && lambda > 0
+                              ? alpha * param<ParamId::dac_full_scale>(p_) / (m_nom * lambda)
+                              : std::numeric_limits<double>::infinity();
+    const bool seek = std::abs(lambda * e) > v_seek;
+    const double lambda_e = seek ? std::copysign(v_seek, e) : lambda * e;
+    const double r = de + lambda_e;
+    const double ddx_r = seek ? s.ddx_d : s.ddx_d - lambda * de;
     s.r = r;
 
     // RBF grid.
@@ -157,18 +165,25 @@ class TwinLoop {
     const double abs_r = std::abs(r);
     const double k_sigma = param<ParamId::nn_k_sigma>(p_), k_m = param<ParamId::nn_k_m>(p_);
     const double k_phi = param<ParamId::nn_k_phi>(p_), gamma = param<ParamId::nn_gamma>(p_);
-    est_.sigma_hat -= T * k_sigma * (s.v_um_s * r + param<ParamId::nn_sigma_sigma>(p_) * est_.sigma_hat);
-    est_.m_hat -= T * k_m * (ddx_r * r + param<ParamId::nn_sigma_m>(p_) * est_.m_hat);
+    if (std::abs(lambda * e) <= v_seek / 2) {  // sigma^ and m^ held far from the target (docs/control.md)
+      est_.sigma_hat -= T * k_sigma * (s.v_um_s * r + param<ParamId::nn_sigma_sigma>(p_) * est_.sigma_hat);
+      est_.m_hat -= T * k_m * (ddx_r * r + param<ParamId::nn_sigma_m>(p_) * est_.m_hat);
+    }
     est_.phi_hat += T * k_phi * (abs_r - param<ParamId::nn_sigma_phi>(p_) * est_.phi_hat);
     // Projection onto [0, phi_max] (docs/control.md: departure from eq. 17); 0 means the DAC range.
     const double phi_max = param<ParamId::nn_phi_max>(p_) > 0 ? param<ParamId::nn_phi_max>(p_) : u_max;
     if (est_.phi_hat > phi_max) est_.phi_hat = phi_max;
     // Coulomb level and integral action (docs/control.md: not in the paper), bounded by the DAC range.
-    est_.c_hat = std::clamp(est_.c_hat - T * param<ParamId::nn_k_c>(p_) * r * psi, 0.0, u_max);
-    const double dx_r = s.dx_d - lambda * e;
+    const double fmax = param<ParamId::nn_coulomb_fmax>(p_);
+    const bool tone_too_fast = p_.get<ParamId::ref_type>() == 1 && fmax > 0 && param<ParamId::ref_freq>(p_) > 2 * fmax;
+    const double k_c = tone_too_fast ? 0.0 : param<ParamId::nn_k_c>(p_);  // c^ held on a fast tone
+    est_.c_hat = std::clamp(est_.c_hat - T * k_c * r * psi, 0.0, u_max);
+    const double dx_r = s.dx_d - lambda_e;
     // Only while the reference holds still (reference_still_, from the firmware's quantised dx_d).
     const double rho =
-        !reference_still_ ? 0.0 : 1.0 - std::min(1.0, std::abs(dx_r) / param<ParamId::nn_theta_gate>(p_));
+        !reference_still_
+            ? 0.0
+            : 1.0 - std::min(1.0, std::max(std::abs(dx_r), std::abs(s.v_um_s)) / param<ParamId::nn_theta_gate>(p_));
     const double step_theta = T * param<ParamId::nn_k_theta>(p_) * rho * r;
     const bool held = (u_unsat > u_max && step_theta < 0) || (u_unsat < -u_max && step_theta > 0);
     if (!held) est_.theta_hat = std::clamp(est_.theta_hat + step_theta, -u_max, u_max);
