@@ -120,8 +120,10 @@ Agreement run(int controller, params::Scenario scenario, double duration_s) {
                                     : "W_hat[" + std::to_string(i - kW) + "]";
       }
       if (i >= kW) a.worst_weight_rel_error = std::max(a.worst_weight_rel_error, rel);
-      // phi^ is off by default (k_phi = 0); c^ learns from the reference velocity (psi = 0 on steps).
-      const bool moves = i == 2 ? set.get<ParamId::nn_k_phi>() != 0 : (i != 3 || set.get<ParamId::ref_type>() == 1);
+      // phi^ is off by default (k_phi = 0); c^ learns from the reference velocity (psi = 0 on steps);
+      // theta^ only while the reference holds still (never on a sine: its turnarounds have ddx_d != 0).
+      const bool sine = set.get<ParamId::ref_type>() == 1;
+      const bool moves = i == 2 ? set.get<ParamId::nn_k_phi>() != 0 : (i == 3 ? sine : (i == 4 ? !sine : true));
       if (moves) {
         EXPECT_GT(peak, 0.0) << "estimate " << i << " never moved: adaptation stalled";
       }
