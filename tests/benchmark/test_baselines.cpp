@@ -124,7 +124,15 @@ TEST(Ablations, FrozenEstimatesStayZeroAndTheOthersAdapt) {
     EXPECT_EQ(est.phi_hat.raw == 0, (mask & 4) != 0) << mask;
     EXPECT_EQ(w_zero, (mask & 8) != 0) << mask;
     EXPECT_EQ(est.c_hat.raw == 0, (mask & 16) != 0) << mask;
-    EXPECT_EQ(est.theta_hat.raw == 0, (mask & 32) != 0) << mask;
+    EXPECT_EQ(est.theta_hat.raw, 0) << mask << ": theta^ is held on a sine (its turnarounds have ddx_d != 0)";
+  }
+  // theta^ learns while the reference holds still: a square wave.
+  for (int mask : {0, 32, 63}) {
+    auto loop = staged(set_from("controller = \"nn\"\nref_type = 2\nref_amplitude = 0.5\nref_freq = 100\nnn_freeze = " +
+                                std::to_string(mask) + "\n"));
+    Drive d;
+    for (int k = 0; k < 3000; ++k) d.apply(loop->step(d.counts()));
+    EXPECT_EQ(loop->nn().estimates().theta_hat.raw == 0, (mask & 32) != 0) << mask;
   }
 }
 

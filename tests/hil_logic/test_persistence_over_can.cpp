@@ -15,6 +15,7 @@
 #include "app/store_adapter.hpp"
 #include "drive_rig.hpp"
 #include "file_flash/emulated_flash.hpp"
+#include "persist/slot_format.hpp"
 
 namespace {
 using namespace hddservo;
@@ -293,8 +294,9 @@ TEST(PersistenceOverCan, PowerCutAtEveryStepOfASaveLeavesTheOldOrTheNewSet) {
       }
     }
   }
-  // 25 steps a save on 2 KiB pages (1 erase + 24 double words of the 52-parameter slot) + the uncut run, per model run.
-  EXPECT_EQ(points, 2 * (4 + 2 * 4) * 26);
+  // 1 erase + one step per double word of the slot (25 with the 44-parameter table) on 2 KiB
+  // pages, + the uncut run, per model run.
+  EXPECT_EQ(points, 2 * (4 + 2 * 4) * static_cast<int>(persist::kSlotWords + 2));
   std::printf("[   INFO   ] %d power-cut points of a SAVE over CAN: %d boots loaded the old set, %d the new one\n",
               points, old_sets, new_sets);
 }

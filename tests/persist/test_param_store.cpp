@@ -85,8 +85,11 @@ TEST(ParamStore, ExplicitLayoutAndBadLayouts) {
   EXPECT_EQ(overlap.load().status, LoadStatus::defaults_flash_error);
   EXPECT_FALSE(Store(flash, 7, 8).layout_ok());
   EmulatedFlash small(64, 8);
-  EXPECT_FALSE(Store(small, 0, 1).layout_ok()) << "a slot spans 3 pages of 64 bytes";
-  EXPECT_TRUE(Store(small, 0, 3).layout_ok());
+  const auto span = Store::pages_per_slot(64);  // 4 pages of 64 bytes with the 44-parameter table
+  ASSERT_GE(span, 2u);
+  ASSERT_LE(2 * span, 8u);
+  EXPECT_FALSE(Store(small, 0, span - 1).layout_ok()) << "a slot spans " << span << " pages of 64 bytes";
+  EXPECT_TRUE(Store(small, 0, span).layout_ok());
 }
 
 TEST(ParamStore, CorruptionOfEitherSlotFallsBackToTheOther) {
