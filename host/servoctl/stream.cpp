@@ -25,6 +25,7 @@ int run_stream(const TelemetryCli& cli, const std::string& bus, std::uint8_t nod
     return exit_code_for_current_exception();  // NoCan: 4
   }
   hil::StreamAssembler stream(mask, decimation);
+  stream.limit_rows(hil::stream_row_limit(cli.duration_s, decimation));
   bool started = false;
   const TelemetryLink::OnValue on_value = [&](std::uint32_t base, const protocol::ValueFrame& v) {
     // Frames before the START answer belong to an earlier stream.

@@ -321,3 +321,29 @@ TEST(Telemetry, AnUnbelievableStopCountCostsBoundedMemory) {
   EXPECT_EQ(normal.inconsistent(), 0u);
 }
 }  // namespace
+
+namespace {
+// A drive that skips 2^15 - 1 frames with every frame it sends (hostile, or a corrupted bus)
+// used to grow servoctl's rows by ~16,000 per frame received, without end: the row limit of the
+// stream's duration stops it, and the frames beyond it count as inconsistent.
+TEST(Telemetry, ASequenceThatRunsAheadCostsBoundedMemory) {
+  hil::StreamAssembler host(1u << 1, 20);  // e: 2 frames per group
+  const std::uint64_t limit = hil::stream_row_limit(1.0, 20);
+  EXPECT_EQ(limit, 30001u);  // 10 x 10 kHz / 20 x (1 s + 5 s), + 1
+  host.limit_rows(limit);
+  std::uint16_t seq = 0;
+  for (int i = 0; i < 1000; ++i, seq = static_cast<std::uint16_t>(seq + 0x7FFF))
+    host.add({seq, (seq & 1) ? Signal::e : Signal::k, 0, 0});
+  EXPECT_LE(host.rows().size(), limit);
+  EXPECT_GT(host.inconsistent(), 900u);
+  host.finish(0xFFFFFFFFull);
+  EXPECT_LE(host.rows().size(), limit);
+  // A believable stream under the same limit keeps every row.
+  hil::StreamAssembler normal(1u << 1, 20);
+  normal.limit_rows(limit);
+  for (std::uint16_t k = 0; k < 200; ++k) normal.add({k, (k & 1) ? Signal::e : Signal::k, 0, 0});
+  normal.finish(200);
+  EXPECT_EQ(normal.rows().size(), 100u);
+  EXPECT_EQ(normal.inconsistent(), 0u);
+}
+}  // namespace

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -112,6 +113,14 @@ inline std::string telemetry_csv(const std::vector<TelemetryRow>& rows, std::uin
   return out;
 }
 
+// The rows a stream of `duration_s` at every `decimation`-th sample can hold: ten times the
+// nominal 10 kHz (a lockstep HIL may run faster than real time) over the duration plus 5 s for
+// the START and STOP exchanges. StreamAssembler::limit_rows takes it.
+inline std::uint64_t stream_row_limit(double duration_s, std::uint16_t decimation) {
+  const double rows = 10.0 * 1e4 * (duration_s + 5.0) / (decimation == 0 ? 1 : decimation);
+  return rows >= 1e15 ? std::uint64_t{1} << 50 : static_cast<std::uint64_t>(rows) + 1;
+}
+
 // TELEMETRY frames -> rows. The frame sequence (16 bits, unwrapped here) says which frame of
 // which group every frame is: group = seq / F, slot = seq % F (F = 1 + signals). A frame that
 // does not fit its slot (wrong signal, wrong index byte) is an inconsistency.
@@ -122,6 +131,12 @@ class StreamAssembler {
   StreamAssembler(std::uint16_t mask, std::uint16_t decimation,
                   std::uint64_t max_rows_beyond_received = kMaxRowsBeyondReceived)
       : mask_(mask), decimation_(decimation), max_rows_beyond_(max_rows_beyond_received), slots_(signals_of(mask)) {}
+
+  // At most `rows` rows in all: a frame of a later group is an inconsistency and is dropped. Every
+  // frame may move the sequence up to 2^15 ahead, so a drive that lies (or a corrupted bus) could
+  // otherwise make the host allocate a row for each group it skips, gigabytes per second. servoctl
+  // stream sets it from the stream's duration (stream_row_limit).
+  void limit_rows(std::uint64_t rows) { max_rows_ = rows; }
 
   void add(const protocol::ValueFrame& f) {
     std::uint64_t u = 0;
@@ -135,6 +150,10 @@ class StreamAssembler {
         return;
       }
       u = last_ + delta;
+    }
+    if (u / frames_per_group() >= max_rows_) {
+      ++inconsistent_;
+      return;
     }
     lost_ += u - (received_ == 0 ? 0 : last_ + 1);
     last_ = u;
@@ -170,7 +189,7 @@ class StreamAssembler {
   void finish(std::optional<std::uint64_t> produced) {
     if (produced && *produced > (received_ ? last_ + 1 : 0)) lost_ += *produced - (received_ ? last_ + 1 : 0);
     std::uint64_t groups = produced ? *produced / frames_per_group() : rows_.size();
-    const std::uint64_t limit = static_cast<std::uint64_t>(rows_.size()) + max_rows_beyond_;
+    const std::uint64_t limit = std::min(static_cast<std::uint64_t>(rows_.size()) + max_rows_beyond_, max_rows_);
     if (groups > limit) {
       groups = limit;
       ++inconsistent_;
@@ -204,6 +223,7 @@ class StreamAssembler {
   std::uint16_t mask_;
   std::uint16_t decimation_;
   std::uint64_t max_rows_beyond_;
+  std::uint64_t max_rows_ = ~std::uint64_t{0};
   std::vector<protocol::Signal> slots_;
   bool started_ = false;
   std::uint64_t last_ = 0, received_ = 0, lost_ = 0, inconsistent_ = 0;
