@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "drive/servo_app.hpp"
+#include "fakes/fdcan_bus.hpp"
 #include "flash_fake.hpp"
 #include "params/param_table.hpp"
 #include "persist/slot_format.hpp"
@@ -47,38 +48,9 @@ using Store = s::DriveStore<fakes::FlashFakeRegs, fakes::FlashWord>;
 struct StillAdc {
   hddservo::hal::AdcSample read() { return {}; }
 };
-struct RecordingDac {
-  std::int16_t code = 0;
-  void write(std::int16_t c) { code = c; }
-  void write_zero() { code = 0; }
-  std::int16_t last() const { return code; }
-};
-struct IdleTimer {
-  static constexpr std::uint32_t kPeriod_ns = 100000;
-  void start() {}
-  void stop() {}
-};
-
-// FDCAN whose fake hardware transmits each queued frame at once onto `bus`.
-struct BusFdcan : s::Fdcan {
-  BusFdcan(const s::Fdcan::Config& c, s::FdcanRegs* r, const std::uint32_t* m) : s::Fdcan(c), regs(r), ram(m) {}
-  hddservo::hal::CanSendStatus send(const CanFrame& fr) {
-    const hddservo::hal::CanSendStatus st = s::Fdcan::send(fr);
-    if (st == hddservo::hal::CanSendStatus::ok) {
-      const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
-      const std::uint32_t* e = &ram[f::kTxBufferWord + put * f::kElementWords];
-      CanFrame out = f::rx_header(e[0], e[1]);
-      for (std::uint8_t i = 0; i < out.length; ++i)
-        out.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
-      bus.push_back(out);
-      regs->TXFQS = ((put + 1) % 3) << f::kTxfqsPutPos;
-    }
-    return st;
-  }
-  s::FdcanRegs* regs;
-  const std::uint32_t* ram;
-  std::vector<CanFrame> bus;
-};
+using hddservo::test::BusFdcan;
+using hddservo::test::IdleTimer;
+using hddservo::test::RecordingDac;
 
 struct StoreBoard {
   using Adc = StillAdc;
@@ -122,9 +94,12 @@ struct Drive {
   RamEpochs epochs;
   sec::UnlockSession session{sec::build_time_key(), kDeviceId};
   std::uint32_t rx_get = 0;
+  std::vector<CanFrame> bus;  // every frame the drive transmitted
 
   explicit Drive(fakes::FlashController& c)
-      : store(Store::Where{c.regs(), c.region(), s::kParamStoreFirstPage, c.layout(), c.ecc_errors()}) {}
+      : store(Store::Where{c.regs(), c.region(), s::kParamStoreFirstPage, c.layout(), c.ecc_errors()}) {
+    board.can.bus = &bus;
+  }
 
   persist::LoadStatus power_up() {
     EXPECT_TRUE(board.can.init());
@@ -142,12 +117,12 @@ struct Drive {
     e[2] = e[3] = 0;
     for (std::uint32_t i = 0; i < length; ++i) e[2 + i / 4] |= static_cast<std::uint32_t>(data[i]) << (8 * (i % 4));
     regs.RXF0S = 1u | (rx_get << f::kRxf0sGetPos);
-    const std::size_t before = board.can.bus.size();
+    const std::size_t before = bus.size();
     app.service();
     rx_get = (rx_get + 1) % f::kRxElements;
     regs.RXF0S = rx_get << f::kRxf0sGetPos;
-    for (std::size_t i = before; i < board.can.bus.size(); ++i) {
-      const CanFrame& fr = board.can.bus[i];
+    for (std::size_t i = before; i < bus.size(); ++i) {
+      const CanFrame& fr = bus[i];
       if (fr.id == protocol::frame_id(protocol::kHeartbeatBase, 1) ||
           fr.id == protocol::frame_id(protocol::kFaultBase, 1))
         continue;

@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "drive/servo_app.hpp"
+#include "fakes/fdcan_bus.hpp"
 #include "params/param_table.hpp"
 #include "protocol/param_frames.hpp"
 #include "protocol/telemetry_frames.hpp"
@@ -36,46 +37,9 @@ struct FixedAdc {
   AdcSample next{};
   AdcSample read() { return next; }
 };
-struct RecordingDac {
-  std::int16_t code = 0;
-  void write(std::int16_t c) { code = c; }
-  void write_zero() { code = 0; }
-  std::int16_t last() const { return code; }
-};
-struct IdleTimer {
-  static constexpr std::uint32_t kPeriod_ns = 100000;
-  void start() {}
-  void stop() {}
-};
-
-// The real driver; with `bus` set, the fake hardware also transmits each queued frame at once
-// (records the TX element the driver wrote, moves the put index on) unless `tx_room` is 0, when
-// TXFQS says full. Off (the default), the tests set TXFQS themselves.
-struct BusFdcan : s::Fdcan {
-  BusFdcan(const s::Fdcan::Config& c, s::FdcanRegs* r, const std::uint32_t* m) : s::Fdcan(c), regs(r), ram(m) {}
-  hddservo::hal::CanSendStatus send(const CanFrame& fr) {
-    const hddservo::hal::CanSendStatus st = s::Fdcan::send(fr);
-    if (bus != nullptr && st == hddservo::hal::CanSendStatus::ok) {
-      const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
-      const std::uint32_t* e = &ram[f::kTxBufferWord + put * f::kElementWords];
-      CanFrame out = f::rx_header(e[0], e[1]);
-      for (std::uint8_t i = 0; i < out.length; ++i)
-        out.data[i] = static_cast<std::uint8_t>(e[2 + i / 4] >> (8 * (i % 4)));
-      bus->push_back(out);
-      regs->TXFQS = ((put + 1) % 3) << f::kTxfqsPutPos;
-    }
-    if (bus != nullptr) set_room();
-    return st;
-  }
-  void set_room() {
-    const std::uint32_t put = (regs->TXFQS >> f::kTxfqsPutPos) & 3u;
-    regs->TXFQS = (put << f::kTxfqsPutPos) | (tx_room == 0 ? f::kTxfqsFull : 0u);
-  }
-  s::FdcanRegs* regs;
-  const std::uint32_t* ram;
-  std::vector<CanFrame>* bus = nullptr;
-  int tx_room = 1;  // 0: TXFQS shows the FIFO full, else it has room
-};
+using hddservo::test::BusFdcan;
+using hddservo::test::IdleTimer;
+using hddservo::test::RecordingDac;
 
 // The board of the images with the FDCAN driver over fakes, the converters and timer stubbed.
 struct FdcanBoard {
