@@ -45,15 +45,13 @@ using hddservo::params::ParamStatus;
 
 using Store = s::DriveStore<fakes::FlashFakeRegs, fakes::FlashWord>;
 
-struct StillAdc {
-  hddservo::hal::AdcSample read() { return {}; }
-};
 using hddservo::test::BusFdcan;
+using hddservo::test::FixedAdc;
 using hddservo::test::IdleTimer;
 using hddservo::test::RecordingDac;
 
 struct StoreBoard {
-  using Adc = StillAdc;
+  using Adc = FixedAdc;
   using Dac = RecordingDac;
   using Can = BusFdcan;
   using Timer = IdleTimer;

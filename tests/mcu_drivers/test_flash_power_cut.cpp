@@ -14,6 +14,7 @@
 
 #include "app/flash_lock_store.hpp"
 #include "flash_fake.hpp"
+#include "power_cut_rules.hpp"
 #include "params/param_table.hpp"
 #include "persist/slot_format.hpp"
 #include "stm32_common/drive_store.hpp"
@@ -102,26 +103,10 @@ Coverage sweep(const Chip& chip, int history) {
         const bool got_new = r.set == variant(10);
         EXPECT_TRUE(got_new || r.set == old_set) << where << ": neither exactly the old nor the new set";
         EXPECT_EQ(r.generation, got_new ? old_generation + 1 : old_generation) << where;
-        if (k < commit_step) {
-          EXPECT_FALSE(got_new) << where << ": new set visible before its commit word";
-        }
-        if (k > commit_step) {
-          EXPECT_TRUE(got_new) << where << ": complete save not visible";
-        }
-        if (k == commit_step && m == CutModel::completed) {
-          EXPECT_TRUE(got_new) << where;
-        }
-        if (k == commit_step && m == CutModel::not_started) {
-          EXPECT_FALSE(got_new) << where;
-        }
+        hddservo::test::expect_visibility_after_cut(k, commit_step, m, got_new, where);
         ++cov.cuts;
         ++(got_new ? cov.loaded_new : cov.loaded_old);
-        // Recovery: the next SAVE after the reboot works and is what the following boot loads.
-        Store store(flash);
-        const auto again = store.save(variant(20));
-        EXPECT_EQ(again.status, SaveStatus::ok) << where << ": " << persist::to_string(again.status);
-        const auto r2 = Store(flash).load();
-        EXPECT_EQ(r2.set, variant(20)) << where;
+        (void)hddservo::test::expect_next_save_recovers<Store>(flash, variant(20), where);
         if (::testing::Test::HasFailure()) return cov;
       }
     }

@@ -33,11 +33,8 @@ using hddservo::params::ParamStatus;
 
 namespace {
 
-struct FixedAdc {
-  AdcSample next{};
-  AdcSample read() { return next; }
-};
 using hddservo::test::BusFdcan;
+using hddservo::test::FixedAdc;
 using hddservo::test::IdleTimer;
 using hddservo::test::RecordingDac;
 

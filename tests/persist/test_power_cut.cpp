@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "power_cut_rules.hpp"
 #include "store_fixture.hpp"
 
 namespace {
@@ -104,26 +105,10 @@ Coverage sweep(const Geometry g, int history, bool ecc) {
         }
         const auto r = Store(flash).load();
         const bool got_new = check_old_or_new(r, old_state, new_state, where);
-        if (k < commit_step) {
-          EXPECT_FALSE(got_new) << where << ": new set visible before its commit word";
-        }
-        if (k > commit_step) {
-          EXPECT_TRUE(got_new) << where << ": complete save not visible";
-        }
-        if (k == commit_step && m == CutModel::not_started) {
-          EXPECT_FALSE(got_new) << where;
-        }
-        if (k == commit_step && m == CutModel::completed) {
-          EXPECT_TRUE(got_new) << where;
-        }
+        hddservo::test::expect_visibility_after_cut(k, commit_step, m, got_new, where);
         ++cov.cuts;
         ++(got_new ? cov.loaded_new : cov.loaded_old);
-        // Recovery: the next save after the reboot succeeds and is what the following boot loads.
-        Store store(flash);
-        const auto again = store.save(variant(20));
-        EXPECT_EQ(again.status, SaveStatus::ok) << where << ": " << persist::to_string(again.status);
-        const auto r2 = Store(flash).load();
-        EXPECT_EQ(r2.set, variant(20)) << where;
+        const auto r2 = hddservo::test::expect_next_save_recovers<Store>(flash, variant(20), where);
         EXPECT_EQ(r2.generation, r.generation + 1) << where;
         if (::testing::Test::HasFailure()) return cov;  // one broken cut point is enough to read
       }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "hal/interfaces.hpp"
 #include "hal/can_frame.hpp"
 #include "stm32_common/fdcan.hpp"
 
@@ -40,6 +41,12 @@ struct BusFdcan : stm32::Fdcan {
   const std::uint32_t* ram;
   std::vector<hal::CanFrame>* bus = nullptr;
   int tx_room = 1;  // 0: TXFQS shows the FIFO full, else it has room
+};
+
+// The ADC as a board sees it: the sample the test put there (zero by default).
+struct FixedAdc {
+  hal::AdcSample next{};
+  hal::AdcSample read() { return next; }
 };
 
 // The DAC as a board sees it: the last code written.
