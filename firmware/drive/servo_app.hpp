@@ -60,7 +60,8 @@ struct ServiceCounters {
                                         // room), SAVE / LOAD included
   std::uint32_t security_requests = 0;  // security requests and unlock responses answered
   std::uint32_t other_frames = 0;       // received, not for this node's parameter service
-  std::uint32_t response_retries = 0;   // passes that found the TX queue still full for a response
+  std::uint32_t responses_held = 0;     // responses the TX queue refused when first sent (then held)
+  std::uint32_t response_retries = 0;   // later passes that found the TX queue still full for one
   std::uint32_t heartbeats = 0;
   std::uint32_t faults_reported = 0;
   std::uint32_t telemetry_requests = 0;      // telemetry/capture commands (0x30-0x3F) answered
@@ -143,10 +144,10 @@ class ServoApp {
       if (kTelemetryFitted && is_param_request(rx, node_) && !rx.fd && rx.length > 0 &&
           protocol::is_telemetry_command(rx.data[0])) {
         answer_telemetry(rx);
-        response_held_ = board_.can.send(held_) == hal::CanSendStatus::queue_full;
+        send_response();
       } else if (is_param_request(rx, node_) || is_unlock_response(rx, node_)) {
         answer_request(rx);
-        response_held_ = board_.can.send(held_) == hal::CanSendStatus::queue_full;
+        send_response();
       } else {
         ++counters_.other_frames;  // the drive takes no other frames yet
       }
@@ -255,6 +256,12 @@ class ServoApp {
     } else {
       return samples();
     }
+  }
+
+  // Sends held_; a full TX queue holds it for the next pass (counted once here, then per retry).
+  void send_response() {
+    response_held_ = board_.can.send(held_) == hal::CanSendStatus::queue_full;
+    if (response_held_) ++counters_.responses_held;
   }
 
   // The answer to a parameter or security request, into held_.

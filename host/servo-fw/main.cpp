@@ -117,12 +117,13 @@ void print_summary(const Node& fw, const RunResult& r) {
       c.samples, c.missed, c.stale, c.malformed, c.unknown_ids, c.safe_zero_events,
       c.samples ? 1e6 * r.cpu_s / static_cast<double>(c.samples) : 0.0);
   const auto& sc = fw.app().service_counters();
-  fmt::print(stderr,
-             "servo-fw: requests answered: {} parameter, {} security, {} telemetry; {} response retries (TX full); "
-             "{} TELEMETRY/CAPTURE frames sent, {} retries; {} heartbeats; {} frames lost to a full inbox; "
-             "{} COMMANDs refused by the bus\n",
-             c.param_requests, c.security_requests, c.telemetry_requests, sc.response_retries, sc.telemetry_frames,
-             c.telemetry_send_retries, sc.heartbeats, c.inbox_overruns, c.command_send_failures);
+  fmt::print(
+      stderr,
+      "servo-fw: requests answered: {} parameter, {} security, {} telemetry; {} responses held (TX full), {} retries; "
+      "{} TELEMETRY/CAPTURE frames sent, {} retries; {} heartbeats; {} frames lost to a full inbox; "
+      "{} COMMANDs refused by the bus\n",
+      c.param_requests, c.security_requests, c.telemetry_requests, sc.responses_held, sc.response_retries,
+      sc.telemetry_frames, c.telemetry_send_retries, sc.heartbeats, c.inbox_overruns, c.command_send_failures);
   const auto l = r.in_to_out.summary();
   fmt::print(stderr, "servo-fw: SAMPLE in -> COMMAND out p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us\n",
              1e-3 * static_cast<double>(l.p50_ns), 1e-3 * static_cast<double>(l.p99_ns),

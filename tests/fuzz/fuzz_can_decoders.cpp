@@ -80,7 +80,9 @@ struct Fdcan {
 
 void fdcan_rx(Fdcan& d, Reader& in) {
   const std::uint8_t b = in.u8();
-  const std::uint32_t fill = 1u + b % 3u, get = (b >> 2) % f::kRxElements;
+  // The get index (F0GI) as a controller gives it, 0..2, and now and then 3, which no correct
+  // controller reports: the driver must refuse it without reading or acknowledging.
+  const std::uint32_t fill = 1u + b % 3u, get = (b >> 2) & 3u;
   d.regs.RXF0S = fill | (get << f::kRxf0sGetPos);
   d.regs.ECR = in.u32();
   d.regs.PSR = in.u32();
@@ -91,6 +93,13 @@ void fdcan_rx(Fdcan& d, Reader& in) {
   CHECK(d.can.error_state() == f::error_state_from_psr(d.regs.PSR), "FDCAN error state is not the PSR's");
   hal::CanFrame out;
   out.data.fill(0xA5);  // the driver must set what it returns, and nothing else must matter
+  if (get >= f::kRxElements) {
+    const std::uint32_t faults = d.can.index_faults();
+    CHECK(!d.can.receive(out), "FDCAN RX: a frame from a get index outside FIFO 0");
+    CHECK(d.regs.RXF0A == 0xFFFFFFFFu, "FDCAN RX: an impossible get index was acknowledged");
+    CHECK(d.can.index_faults() == faults + 1u, "FDCAN RX: an impossible get index was not counted");
+    return;
+  }
   CHECK(d.can.receive(out), "FDCAN RX: a filled FIFO gave no frame");
   CHECK(d.regs.RXF0A == get, "FDCAN RX: the get index was not acknowledged");
   CHECK(out.extended ? out.id <= 0x1FFFFFFFu : out.id <= 0x7FFu, "FDCAN RX: id out of range");
@@ -107,10 +116,9 @@ void fdcan_rx(Fdcan& d, Reader& in) {
 }
 
 void fdcan_tx(Fdcan& d, Reader& in) {
-  // The put index (TFQPI) as the controller gives it: 0..2 (3 TX buffers).
-  const std::uint32_t fqs = in.u32();
-  const std::uint32_t put_in = ((fqs >> f::kTxfqsPutPos) & 3u) % f::kTxElements;
-  d.regs.TXFQS = (fqs & ~(3u << f::kTxfqsPutPos)) | (put_in << f::kTxfqsPutPos);
+  // The put index (TFQPI) as the input gives it: 0..2 (3 TX buffers), or 3, which no correct
+  // controller reports and which the driver must refuse without writing.
+  d.regs.TXFQS = in.u32();
   d.regs.PSR = in.u32();
   d.regs.TXBAR = 0;
   hal::CanFrame fr;
@@ -125,7 +133,7 @@ void fdcan_tx(Fdcan& d, Reader& in) {
   const hal::CanSendStatus st = d.can.send(fr);
   const bool valid = f::frame_valid(fr, true);
   const bool bus_off = (d.regs.PSR & f::kPsrBo) != 0u;
-  const bool full = (d.regs.TXFQS & f::kTxfqsFull) != 0u;
+  const bool full = (d.regs.TXFQS & f::kTxfqsFull) != 0u || ((d.regs.TXFQS >> f::kTxfqsPutPos) & 3u) >= f::kTxElements;
   if (!valid || bus_off || full) {
     CHECK(st == (!valid    ? hal::CanSendStatus::invalid_frame
                  : bus_off ? hal::CanSendStatus::bus_off

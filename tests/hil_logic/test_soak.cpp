@@ -589,13 +589,13 @@ TEST(Soak, TenMinutesOfSimulatedTimeWithStreamingCommitsSavesAndFaultsLoseNothin
               static_cast<double>(k) / per_s);
   std::printf(
       "  drive: served %llu missed %llu stale %llu malformed %llu safe-zero %llu inbox overruns %llu "
-      "COMMANDs refused %llu param %llu security %llu telemetry %llu requests, response retries %u, "
+      "COMMANDs refused %llu param %llu security %llu telemetry %llu requests, responses held %u retries %u, "
       "telemetry frames %u (retries %u), heartbeats %u, faults %u\n",
       (unsigned long long)fc.samples, (unsigned long long)fc.missed, (unsigned long long)fc.stale,
       (unsigned long long)fc.malformed, (unsigned long long)fc.safe_zero_events, (unsigned long long)fc.inbox_overruns,
       (unsigned long long)fc.command_send_failures, (unsigned long long)fc.param_requests,
-      (unsigned long long)fc.security_requests, (unsigned long long)fc.telemetry_requests, sc.response_retries,
-      sc.telemetry_frames, sc.telemetry_send_retries, sc.heartbeats, sc.faults_reported);
+      (unsigned long long)fc.security_requests, (unsigned long long)fc.telemetry_requests, sc.responses_held,
+      sc.response_retries, sc.telemetry_frames, sc.telemetry_send_retries, sc.heartbeats, sc.faults_reported);
   for (int i = 0; i < kKinds; ++i)
     std::printf("  bus %-9s queued %llu refused %llu delivered %llu dropped %llu truncated %llu\n", kKindNames[i],
                 (unsigned long long)K[i].queued, (unsigned long long)K[i].refused, (unsigned long long)K[i].delivered,
@@ -637,6 +637,7 @@ TEST(Soak, TenMinutesOfSimulatedTimeWithStreamingCommitsSavesAndFaultsLoseNothin
   for (int i = 0; i < kKinds; ++i) EXPECT_EQ(K[i].queued, K[i].delivered + K[i].dropped) << kKindNames[i];
   // Every refused send is counted where it was refused.
   EXPECT_EQ(bus.response_repeats, sc.response_retries + 0u);
+  EXPECT_EQ(bus.responses_held, sc.responses_held + 0u);  // the drive counts the first refusal too
   EXPECT_EQ(K[kResponse].refused, bus.responses_held + bus.response_repeats);
   EXPECT_GT(bus.responses_held, 0u);  // the blocked bus did make the drive hold responses
   EXPECT_EQ(K[kTelemetry].refused, sc.telemetry_send_retries + 0u);

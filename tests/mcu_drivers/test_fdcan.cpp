@@ -194,6 +194,33 @@ TEST_F(FdcanFixture, RxElementDecoding) {
   EXPECT_FALSE(out.fd);
 }
 
+// The G4/G0 FDCAN has 3 TX buffers and 3 FIFO 0 elements, but the index fields are 2 bits: a
+// put index of 3 would be written past the instance's message RAM (into the next instance's), a
+// get index of 3 would read FIFO 1's first element. A correct controller never reports either;
+// the driver refuses them, touches nothing and counts them.
+TEST_F(FdcanFixture, IndicesOutsideTheThreeElementsAreRefusedAndCounted) {
+  ram.fill(0x5A5A5A5Au);
+  const auto before = ram;
+  regs.TXFQS = 3u << f::kTxfqsPutPos;
+  EXPECT_EQ(can.send(frame(0x123, 8)), CanSendStatus::queue_full);
+  EXPECT_EQ(regs.TXBAR, 0u) << "nothing requested";
+  EXPECT_EQ(ram, before) << "nothing written";
+  EXPECT_EQ(can.counters().tx_dropped, 1u);
+  EXPECT_EQ(can.index_faults(), 1u);
+
+  regs.RXF0S = (3u << f::kRxf0sGetPos) | 1u;
+  regs.RXF0A = 0xFFFFFFFFu;
+  CanFrame out;
+  EXPECT_FALSE(can.receive(out));
+  EXPECT_EQ(regs.RXF0A, 0xFFFFFFFFu) << "nothing acknowledged";
+  EXPECT_EQ(can.counters().rx_frames, 0u);
+  EXPECT_EQ(can.index_faults(), 2u);
+
+  regs.TXFQS = 2u << f::kTxfqsPutPos;
+  EXPECT_EQ(can.send(frame(0x123, 8)), CanSendStatus::ok) << "a valid index after a fault works";
+  EXPECT_EQ(can.index_faults(), 2u);
+}
+
 TEST_F(FdcanFixture, FullRxFifoLostMessagesAreCounted) {
   ASSERT_TRUE(can.init());
   regs.IR = 0;

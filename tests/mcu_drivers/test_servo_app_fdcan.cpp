@@ -227,10 +227,10 @@ TEST_F(ServiceFixture, FullRxFifoIsCountedAndNothingInItIsOverwritten) {
   EXPECT_EQ(board.can.counters().rx_overruns, 1u);
   EXPECT_EQ(regs.IR, f::kIrRf0l) << "write 1 to clear";
   for (std::uint32_t k = 0; k < 3; ++k) {
-    set_tx_put(1 + k);
+    set_tx_put((1 + k) % f::kTxElements);  // the put index wraps over the 3 TX buffers
     app.service();
     EXPECT_EQ(regs.RXF0A, k);
-    EXPECT_EQ(tx_response(1 + k).seq, 10 + k) << "the three frames that were in the FIFO, in order";
+    EXPECT_EQ(tx_response((1 + k) % f::kTxElements).seq, 10 + k) << "the three frames that were in the FIFO, in order";
     set_rx_fifo(2 - k, k + 1);  // the hardware: one element fewer, get index moves on
   }
   for (std::uint32_t w = f::kRxFifo0Word; w < f::kRxFifo1Word; ++w) EXPECT_EQ(ram[w], fifo_before[w]);
@@ -247,6 +247,8 @@ TEST_F(ServiceFixture, ResponseMeetingAFullTxFifoIsHeldNotDropped) {
   app.service();
   EXPECT_EQ(regs.RXF0A, 0u) << "taken";
   EXPECT_EQ(regs.TXBAR, 0u) << "nothing queued: the TX FIFO is full";
+  EXPECT_EQ(app.service_counters().responses_held, 1u) << "the first refusal is counted";
+  EXPECT_EQ(app.service_counters().response_retries, 0u);
   // The next request waits in the RX FIFO while the response is held.
   put_rx(1, request(protocol::ParamCommand::get_info, 22));
   set_rx_fifo(1, 1);
@@ -254,6 +256,7 @@ TEST_F(ServiceFixture, ResponseMeetingAFullTxFifoIsHeldNotDropped) {
   app.service();
   EXPECT_EQ(regs.RXF0A, 0xFFu) << "no new request taken while a response is held";
   EXPECT_EQ(app.service_counters().response_retries, 1u);
+  EXPECT_EQ(app.service_counters().responses_held, 1u) << "one response held, retried once";
   set_tx_put(2);  // room again
   app.service();
   EXPECT_EQ(regs.TXBAR, 1u << 2);

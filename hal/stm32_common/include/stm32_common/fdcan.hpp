@@ -190,6 +190,13 @@ class Fdcan {
       return hal::CanSendStatus::queue_full;
     }
     const std::uint32_t put = (fqs >> fdcan::kTxfqsPutPos) & 3u;
+    if (put >= fdcan::kTxElements) {
+      // TFQPI names a buffer this layout does not have (element 3 would be past the instance's
+      // message RAM): refused like a full queue, nothing written.
+      ++tx_dropped_;
+      ++index_faults_;
+      return hal::CanSendStatus::queue_full;
+    }
     volatile std::uint32_t* e = c_.ram + fdcan::kTxBufferWord + put * fdcan::kElementWords;
     const fdcan::TxHeader h = fdcan::tx_header(f);
     e[0] = h.t0;
@@ -216,6 +223,12 @@ class Fdcan {
     const std::uint32_t s = c_.regs->RXF0S;
     if ((s & fdcan::kRxf0sFillMask) == 0u) return false;
     const std::uint32_t get = (s >> fdcan::kRxf0sGetPos) & 3u;
+    if (get >= fdcan::kRxElements) {
+      // F0GI names an element FIFO 0 does not have (3 would be FIFO 1's first): nothing read,
+      // nothing acknowledged, counted.
+      ++index_faults_;
+      return false;
+    }
     const volatile std::uint32_t* e = c_.ram + fdcan::kRxFifo0Word + get * fdcan::kElementWords;
     out = fdcan::rx_header(e[0], e[1]);
     const std::uint32_t words = (static_cast<std::uint32_t>(out.length) + 3u) / 4u;
@@ -264,6 +277,10 @@ class Fdcan {
   hal::CanErrorState error_state() const { return fdcan::error_state_from_psr(c_.regs->PSR); }
   fdcan::ErrorCounters error_counters() const { return fdcan::decode_ecr(c_.regs->ECR); }
 
+  // Put / get indices the controller reported outside its 3 elements (a hardware fault: a
+  // correct controller never does).
+  std::uint32_t index_faults() const { return index_faults_; }
+
   hal::CanCounters counters() const {
     hal::CanCounters k;
     k.rx_frames = rx_frames_;
@@ -298,6 +315,7 @@ class Fdcan {
   std::uint32_t rx_frames_ = 0;
   std::uint32_t tx_frames_ = 0;
   std::uint32_t tx_dropped_ = 0;
+  std::uint32_t index_faults_ = 0;
   std::uint32_t error_frames_ = 0;
   std::atomic<std::uint32_t> rx_overruns_{0};
 };
