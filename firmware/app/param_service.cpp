@@ -1,5 +1,7 @@
 #include "app/param_service.hpp"
 
+#include "params/table_hash.hpp"
+
 namespace hddservo::app {
 namespace {
 using params::ParamStatus;
@@ -154,6 +156,9 @@ protocol::ParamResponse ParamService::handle(const protocol::ParamRequest& q, st
       } else if (q.arg0 == protocol::kStateBoot) {
         r.arg = boot_status_;
         r.data = boot_generation_;
+      } else if (q.arg0 == protocol::kStateTable) {
+        r.arg = static_cast<std::uint8_t>(params::kParamCount);
+        r.data = params::kDescribeHash;
       } else {
         r.status = ParamStatus::malformed;
       }

@@ -14,10 +14,10 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <string_view>
 
 #include "hal/flash.hpp"
 #include "params/param_table.hpp"
+#include "params/table_hash.hpp"
 #include "persist/crc32.hpp"
 
 namespace hddservo::persist {
@@ -25,41 +25,11 @@ namespace hddservo::persist {
 inline constexpr std::uint32_t kSlotMagic = 0x50534448u;  // "HDSP" in little-endian bytes
 inline constexpr std::uint16_t kFormatVersion = 1;
 
-namespace detail {
-// FNV-1a, 32 bit.
-struct Fnv1a {
-  std::uint32_t h = 0x811C9DC5u;
-  constexpr void add(std::uint8_t b) {
-    h ^= b;
-    h *= 0x01000193u;
-  }
-  constexpr void add_u16(std::uint16_t v) {
-    add(static_cast<std::uint8_t>(v));
-    add(static_cast<std::uint8_t>(v >> 8));
-  }
-  constexpr void add_str(std::string_view s) {
-    for (char c : s) add(static_cast<std::uint8_t>(c));
-    add(0);  // separator: "ab","c" and "a","bc" differ
-  }
-};
-
-consteval std::uint32_t table_hash() {
-  Fnv1a f;
-  f.add_u16(static_cast<std::uint16_t>(params::kParamCount));
-  for (const params::ParamInfo& info : params::kParamTable) {
-    f.add_u16(static_cast<std::uint16_t>(info.id));
-    f.add(static_cast<std::uint8_t>(info.frac_bits));
-    f.add_str(info.name);
-  }
-  return f.h;
-}
-}  // namespace detail
-
 // Identity of the parameter table: count, and per entry (in order) id, Q format and name. A
 // firmware whose table differs in any of these refuses the stored set (defaults_table_changed).
 // Limits and defaults are deliberately not part of it: a set that a changed range no longer
 // admits is caught by params::check_ranges (defaults_inconsistent / the other slot).
-inline constexpr std::uint32_t kTableHash = detail::table_hash();
+inline constexpr std::uint32_t kTableHash = params::kLayoutHash;
 
 inline constexpr std::uint32_t kPayloadWords = static_cast<std::uint32_t>((params::kParamCount + 1) / 2);
 inline constexpr std::uint32_t kHeaderWords = 2;

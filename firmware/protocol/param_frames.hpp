@@ -83,7 +83,9 @@ enum StateFlags : std::uint8_t {
   kStateDevelopmentKey = 32,  // the write lock's key is the published development key: a bench
                               // drive anyone can unlock (docs/security.md)
 };
-enum StateWhich : std::uint8_t { kStateGeneral = 0, kStateBoot = 1 };
+// STATE which = 2 (kStateTable): arg the parameter count, data params::kDescribeHash (a host
+// caches the DESCRIBE answers under it; a firmware with another table answers another hash).
+enum StateWhich : std::uint8_t { kStateGeneral = 0, kStateBoot = 1, kStateTable = 2 };
 inline constexpr std::uint8_t kNoStorage = 0xFF;  // SAVE / LOAD / STATE boot: no storage fitted
 
 enum ModeWhat : std::uint8_t { kModeAdaptation = 1 };

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -15,11 +16,13 @@
 #include "hal/socketcan/can_socket.hpp"
 #include "hostlib/cli.hpp"
 #include "hostlib/number.hpp"
+#include "hostlib/output_file.hpp"
 #include "hostlib/param_units.hpp"
 #include "params/param_table.hpp"
 #include "protocol/frames.hpp"
 #include "protocol/param_frames.hpp"
 #include "request.hpp"
+#include "table_cache.hpp"
 #include "security/unlock_frames.hpp"
 
 namespace servoctl {
@@ -76,16 +79,55 @@ class Drive {
   std::uint8_t node() const { return node_; }
   hal::socketcan::CanSocket& socket() { return can_; }
 
-  // Metadata of every parameter, as the drive describes it.
-  struct Param {
-    std::uint8_t id;
-    std::int8_t frac_bits;
-    std::uint8_t flags;
-    std::string name, unit;
-    std::int32_t min, max, def;
-  };
+  // Metadata of every parameter, as the drive describes it: from the table cache when the drive
+  // reports a table hash the cache has (table_cache.hpp), else read with DESCRIBE (and cached).
+  using Param = ParamMeta;
+  void set_table_cache(std::optional<std::filesystem::path> dir) { cache_dir_ = std::move(dir); }
+  bool table_from_cache() const { return table_from_cache_; }
   const std::vector<Param>& table() {
     if (!table_.empty()) return table_;
+    // A firmware without STATE which = 2 answers malformed: read the table, cache nothing.
+    const auto t = ask({ParamCommand::state, 0, protocol::kStateTable, 0, 0});
+    const bool hashed = t.status == params::ParamStatus::ok;
+    if (hashed && cache_dir_) {
+      std::string why_not;
+      if (auto cached = load_cached_table(*cache_dir_, t.data, t.arg, why_not)) {
+        table_ = std::move(*cached);
+        table_from_cache_ = true;
+        return table_;
+      }
+      if (!why_not.empty())
+        fmt::print(stderr, "servoctl: table cache not used ({}): reading the drive's table\n", why_not);
+    }
+    read_table();
+    if (hashed && cache_dir_) {
+      if (describe_hash(table_) != t.data) {
+        fmt::print(stderr, "servoctl: the table read does not hash to the drive's {:08x}: not cached\n", t.data);
+      } else {
+        try {
+          store_cached_table(*cache_dir_, t.data, table_);
+        } catch (const hostlib::OutputError& e) {
+          fmt::print(stderr, "servoctl: table not cached: {}\n", e.what());
+        }
+      }
+    }
+    return table_;
+  }
+
+  const Param& find(const std::string& name) {
+    for (const auto& p : table())
+      if (p.name == name) return p;
+    throw std::invalid_argument(fmt::format("unknown parameter '{}' (servoctl list shows them)", name));
+  }
+
+  static ParamResponse ok(const ParamResponse& r, const char* what) {
+    if (r.status != params::ParamStatus::ok)
+      throw Refused(fmt::format("{}: refused: {}", what, params::to_string(r.status)));
+    return r;
+  }
+
+ private:
+  void read_table() {
     const auto info = ok(ask({ParamCommand::get_info, 0, 0, 0, 0}), "get_info");
     for (std::uint8_t i = 0; i < info.arg; ++i) {
       const auto h = ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeHeader, 0}), "describe").data;
@@ -107,22 +149,8 @@ class Drive {
           ok(ask({ParamCommand::describe, 0, i, protocol::kDescribeDefault, 0}), "describe").data);
       table_.push_back(p);
     }
-    return table_;
   }
 
-  const Param& find(const std::string& name) {
-    for (const auto& p : table())
-      if (p.name == name) return p;
-    throw std::invalid_argument(fmt::format("unknown parameter '{}' (servoctl list shows them)", name));
-  }
-
-  static ParamResponse ok(const ParamResponse& r, const char* what) {
-    if (r.status != params::ParamStatus::ok)
-      throw Refused(fmt::format("{}: refused: {}", what, params::to_string(r.status)));
-    return r;
-  }
-
- private:
   std::string text(std::uint8_t index, std::uint8_t base) {
     std::string s;
     for (std::uint8_t k = 0; k < protocol::kMaxNameChunks; ++k) {
@@ -165,6 +193,8 @@ class Drive {
   std::chrono::milliseconds timeout_;
   std::uint8_t seq_ = 0;
   std::vector<Param> table_;
+  std::optional<std::filesystem::path> cache_dir_;
+  bool table_from_cache_ = false;
 };
 
 inline double user(const Drive::Param& p, std::int32_t raw) {

@@ -14,7 +14,9 @@
 //   servoctl frf --out frf.csv [--png bode.png] [--amplitude-v 0.02] [--fmin-hz 20 --fmax-hz 3000]  (frf.cpp)
 //
 // The parameter metadata (name, unit, Q format, limits) is read from the drive itself (DESCRIBE),
-// so servoctl converts user units with the drive's own table, whatever firmware it runs.
+// so servoctl converts user units with the drive's own table, whatever firmware it runs. The table
+// is cached under the hash the drive reports (STATE which = 2; table_cache.hpp): a call then costs a
+// few frames; --no-table-cache reads it afresh.
 // Exit status (hostlib/cli.hpp): 0 ok; 1 the drive refused (the reason is printed); 2 bad
 // arguments; 3 no answer; 4 CAN setup failed; 5 telemetry frames lost.
 #include <CLI/CLI.hpp>
@@ -47,6 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--node", node, "drive node id 1..15")->check(hostlib::in_range(1, 15));
   app.add_option("--timeout-ms", timeout_ms, "how long to wait for each answer")
       ->check(hostlib::in_range(1, 600000, "ms"));
+  bool no_table_cache = false;
+  app.add_flag("--no-table-cache", no_table_cache,
+               "read the parameter table from the drive, not from the cache (see HDDSERVO_CACHE_DIR)");
   app.require_subcommand(1);
   auto* list = app.add_subcommand("list", "every parameter: name, value, unit, limits, default");
   std::string name, value_text;
@@ -90,6 +95,7 @@ int main(int argc, char** argv) {
     return hostlib::code(hostlib::Exit::no_can);
   }
   Drive drive(*can, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms));
+  if (!no_table_cache) drive.set_table_cache(table_cache_dir());
   try {
     if (security_commands.run(drive) || store_commands.run(drive) || mode_commands.run(drive) ||
         frf_command.run(drive, bus, static_cast<std::uint8_t>(node), std::chrono::milliseconds(timeout_ms))) {

@@ -89,6 +89,7 @@ TEST(DbcStrict, EveryFrameOfADemoSessionDecodesStrictly) {
         ParamRequest{ParamCommand::describe, 0, 3, protocol::kDescribeNameChunk, 0},
         ParamRequest{ParamCommand::state, 0, protocol::kStateGeneral, 0, 0},
         ParamRequest{ParamCommand::state, 0, protocol::kStateBoot, 0, 0},
+        ParamRequest{ParamCommand::state, 0, protocol::kStateTable, 0, 0},
         ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 0, 0},
         ParamRequest{ParamCommand::read, 0, static_cast<std::uint8_t>(ParamId::pid_kp), 1, 0}})
     r.param(q);

@@ -218,7 +218,8 @@ TEST(PersistenceOverCan, SaveLoadAndDefaultsNeedTheUnlockAndStorage) {
   EXPECT_FALSE(r.fw->param_service().staged_changes());
   // STATE needs no unlock.
   EXPECT_EQ(r.param({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0}).status, ParamStatus::ok);
-  EXPECT_EQ(r.param({ParamCommand::state, 0, 2, 0, 0}).status, ParamStatus::malformed);
+  EXPECT_EQ(r.param({ParamCommand::state, 0, protocol::kStateTable, 0, 0}).status, ParamStatus::ok);
+  EXPECT_EQ(r.param({ParamCommand::state, 0, 3, 0, 0}).status, ParamStatus::malformed);
   // Without storage: SAVE and LOAD say so.
   LockRig bare;
   bare.unlock();

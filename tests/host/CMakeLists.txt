@@ -1,6 +1,6 @@
 file(GLOB host_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(host_tests ${host_test_sources})
-target_link_libraries(host_tests PRIVATE hddservo_replay GTest::gtest_main)
+target_link_libraries(host_tests PRIVATE hddservo_replay servoctl_table_cache GTest::gtest_main)
 target_compile_definitions(host_tests PRIVATE SERVO_REPLAY_EXE="$<TARGET_FILE:servo-replay>")
 add_dependencies(host_tests servo-replay)
 gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS host)

@@ -9,6 +9,7 @@
 
 #include "fakes/memory_epoch_store.hpp"
 #include "app/param_service.hpp"
+#include "params/table_hash.hpp"
 #include "params/scenarios.hpp"
 #include "protocol/param_frames.hpp"
 #include "security/device_key.hpp"
@@ -111,6 +112,23 @@ TEST(ParamService, DescribeGivesTheWholeTable) {
               p.max_raw);
   }
   EXPECT_EQ(service.handle(ParamRequest{ParamCommand::describe, 0, info.arg, 0, 0}, 0).status, ParamStatus::unknown_id);
+}
+
+// STATE which = 2: the count and the hash of everything DESCRIBE answers (servoctl caches the
+// table under it); asked with the lock closed too (reading is never gated).
+TEST(ParamService, StateTableGivesTheCountAndTheDescribeHash) {
+  security::UnlockSession lock(security::build_time_key(), 1);
+  MemoryEpochStore epochs;
+  ASSERT_TRUE(lock.begin(epochs));
+  app::ServoLoop loop;
+  app::ParamService service(loop, &lock);
+  const auto r = service.handle(ParamRequest{ParamCommand::state, 4, protocol::kStateTable, 0, 0}, 0);
+  EXPECT_EQ(r.status, ParamStatus::ok);
+  EXPECT_EQ(r.arg, params::kParamCount);
+  EXPECT_EQ(r.data, params::kDescribeHash);
+  EXPECT_NE(params::kDescribeHash, params::kLayoutHash) << "two fingerprints of different things";
+  EXPECT_EQ(service.handle(ParamRequest{ParamCommand::state, 5, 3, 0, 0}, 0).status, ParamStatus::malformed)
+      << "which = 3 is not defined";
 }
 
 // STATE says which kind of key the lock runs with (servo-fw --dev-key; issue 15).

@@ -20,6 +20,41 @@ plant=$!
 # Until servo-fw has said it is up (a fixed sleep is not enough on a loaded host).
 i=0
 while [ $i -lt 120 ] && ! grep -q "waiting for SAMPLE" out/fw.log; do sleep 0.5; i=$((i + 1)); done
+# The table cache (issue 13): a call without it reads the drive's whole table (DESCRIBE); the first
+# call with it reads and caches the table under the drive's hash (STATE which = 2); the next asks
+# for the hash and reads the cache. Request frames (0x601) and wall time of one `get` each; a cache
+# file edited by hand is refused (its entries no longer hash to the drive's) and read afresh.
+export HDDSERVO_CACHE_DIR=$PWD/out/cache
+calls() {  # calls NAME servoctl-args...: prints "frames seconds" of one servoctl call
+  name=$1
+  shift
+  candump -L vcan0,601:7FF > "out/$name.candump" &
+  d=$!
+  sleep 0.3
+  t_start=$(cut -d' ' -f1 /proc/uptime)  # seconds, 10 ms resolution (busybox date has no %N)
+  ./servoctl --timeout-ms 3000 "$@" > "out/$name.txt" 2>&1
+  t_end=$(cut -d' ' -f1 /proc/uptime)
+  sleep 0.3
+  kill $d 2> /dev/null
+  wait $d 2> /dev/null
+  echo "$(wc -l < "out/$name.candump") $(awk -v a="$t_start" -v b="$t_end" 'BEGIN { printf "%.2f", b - a }')"
+}
+set -- $(calls nocache --no-table-cache get pid_kp); n0=$1 t0=$2
+set -- $(calls fill get pid_kp); n1=$1 t1=$2
+set -- $(calls cached get pid_kp); n2=$1 t2=$2
+echo "table cache: get pid_kp without the cache $n0 request frames in $t0 s; first call with it (reads and caches) $n1 in $t1 s; cached $n2 in $t2 s"
+cache_file=$(ls out/cache/servoctl/table-*.json 2> /dev/null | head -1)
+[ -n "$cache_file" ] && ok "table cached in $cache_file" || fail "no table cache file"
+[ "$n0" -gt 100 ] && [ "$n1" -gt 100 ] && [ "$n2" -le 3 ] && grep -q "pid_kp = 0.02618 V/um" out/cached.txt &&
+  ok "a cached call sends $n2 request frames (uncached $n0) and reads the same value" ||
+  { fail "table cache frames: $n0 / $n1 / $n2"; cat out/cached.txt; }
+[ -n "$cache_file" ] && sed -i 's/"max": /"max": 1/' "$cache_file"
+set -- $(calls edited get pid_kp); n3=$1
+[ "$n3" -gt 100 ] && grep -q "table cache not used" out/edited.txt && grep -q "pid_kp = 0.02618 V/um" out/edited.txt &&
+  ok "an edited cache file is read afresh: $(grep 'table cache not used' out/edited.txt | cut -c1-120)" ||
+  { fail "edited cache file: $n3 frames"; cat out/edited.txt; }
+set -- $(calls again get pid_kp); n4=$1
+[ "$n4" -le 3 ] && ok "rewritten: the next call is cached again ($n4 frames)" || fail "cache not rewritten: $n4 frames"
 # Write protection: locked from the start; a wrong key is refused; the right one unlocks.
 sc set pid_kp 0.05 > out/locked.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "drive is locked" out/locked.txt && ok "set while locked refused: $(cat out/locked.txt)" || { fail "set while locked exit $s"; cat out/locked.txt; }
@@ -44,8 +79,8 @@ sc set controller nn > out/name.txt 2>&1 && grep -q "controller staged = nn" out
 sc set controller fast > out/bad4.txt 2>&1; s=$?
 [ $s -eq 2 ] && grep -q "'fast' is not one of its choices (off | pid | nn" out/bad4.txt && ok "wrong choice refused: $(cat out/bad4.txt)" || { fail "wrong choice exit $s"; cat out/bad4.txt; }
 sc discard > /dev/null 2>&1 || fail "discard the named choice"
-# Each servoctl call reads the whole table first (hundreds of requests, seconds in a loaded VM;
-# reads do not extend an unlock): unlock again for the next group.
+# Reads do not extend an unlock, and the calls above took seconds in a loaded VM: unlock again
+# for the next group.
 sc unlock --key-file drive.key > /dev/null 2>&1 || fail "unlock for the refusals"
 sc set dac_full_scale 2 > out/bad3.txt 2>&1; s=$?
 [ $s -eq 1 ] && grep -q "not allowed in the current state" out/bad3.txt && ok "board scaling while running refused: $(cat out/bad3.txt)" || { fail "wrong_state exit $s"; cat out/bad3.txt; }

@@ -18,13 +18,16 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 sc() { ./bin/servoctl --timeout-ms 10000 "$@"; }
 start=$(date +%s)
 
+# Timeouts for an emulated CPU on a shared host, which stalls a guest process for seconds now
+# and then (the first full run: a COMMAND 614 ms late, then one > 2 s): the soak counts frames, the
+# watchdogs' real-time behaviour is tested elsewhere (vm_hil_faults_and_two_drives).
 ./bin/servo-fw --scenario sine200 --controller nn --key-file "$key" --flash out/soak.flash --unlock-timeout-s 600 \
-  --peer-timeout-s 120 2>out/fw.log &
+  --hold-ms 10000 --peer-timeout-s 120 2>out/fw.log &
 fw=$!
 i=0
 while [ $i -lt 120 ] && ! grep -q "waiting for SAMPLE" out/fw.log 2>/dev/null; do sleep 0.5; i=$((i + 1)); done
 sc unlock --key-file "$key" > out/unlock.txt 2>&1 && ok "unlocked: $(tail -1 out/unlock.txt)" || { fail "unlock"; cat out/unlock.txt; }
-./bin/hil-plant --plant hdd --duration-s "$seconds" 2>out/plant.log &
+./bin/hil-plant --plant hdd --duration-s "$seconds" --peer-timeout-s 60 2>out/plant.log &
 plant=$!
 
 n=0 commits=0 commits_ok=0 saves=0 saves_ok=0 chunks_ok=0 received=0 lost=0 inconsistent=0 relocks=0
