@@ -1,7 +1,7 @@
 // hddsim bench-case: one benchmark task (drive, controller, scenario, disturbance seed), one CSV
 // row of metrics on stdout (docs/benchmark.md; scripts/benchmark runs the task list).
 //   hddsim bench-case --controller pid --scenario track [--drive 17 --population-seed 1] [--seed 3]
-//                     [--duration-s 20 --window-s 10] [--set pid_kp=0.03] [--header]
+//                     [--duration-s 20 --window-s 10] [--set pid_kp=0.03] [--header] [--run-hash]
 //   hddsim bench-case --list-scenarios
 #include <fmt/format.h>
 
@@ -28,7 +28,7 @@ namespace {
 struct BenchCaseOptions {
   std::string plant = "hdd", trace;
   hddservo::loop::BenchCase c;
-  bool header = false, list = false;
+  bool header = false, list = false, run_hash = false;
 };
 
 int run_bench_case(const BenchCaseOptions& o) {
@@ -41,10 +41,14 @@ int run_bench_case(const BenchCaseOptions& o) {
                                        ? sim::load_preset(o.plant)
                                        : sim::load_plant_file(o.plant);
   std::vector<loop::FirmwareSample> trace;
-  const loop::WindowMetrics m = loop::run_bench_case(nominal, o.c, o.trace.empty() ? nullptr : &trace);
+  const bool keep = !o.trace.empty() || o.run_hash;
+  const loop::WindowMetrics m = loop::run_bench_case(nominal, o.c, keep ? &trace : nullptr);
   if (!o.trace.empty()) hostlib::write_file_atomically(o.trace, loop::firmware_csv(trace));
-  if (o.header) fmt::print("{}\n", loop::bench_csv_header());
-  fmt::print("{}\n", loop::bench_csv_row(m));
+  if (o.header) fmt::print("{}{}\n", loop::bench_csv_header(), o.run_hash ? ",run_hash" : "");
+  if (o.run_hash)
+    fmt::print("{},{:016x}\n", loop::bench_csv_row(m), loop::firmware_trace_hash(trace));
+  else
+    fmt::print("{}\n", loop::bench_csv_row(m));
   return 0;
 }
 
@@ -66,6 +70,8 @@ void add_bench_case_command(CLI::App& app, Action& action) {
   sub->add_option("--set", o->c.overrides, "NAME=VALUE in user units (repeatable)");
   sub->add_option("--trace", o->trace, "also write the firmware view of every sample (CSV, as closed-loop --out)");
   sub->add_flag("--header", o->header, "print the CSV header first");
+  sub->add_flag("--run-hash", o->run_hash,
+                "add a column run_hash: FNV-1a 64 of every sample as the firmware has it (equal hashes: the same run)");
   sub->add_flag("--list-scenarios", o->list, "list the scenarios and exit");
   sub->callback([o, &action] { action = [o] { return run_bench_case(*o); }; });
 }

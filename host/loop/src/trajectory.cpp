@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -58,6 +59,30 @@ std::string firmware_csv_row(const FirmwareSample& f) {
       std::ldexp(s.r.raw, -14), std::ldexp(s.u.raw, -27), s.dac_counts, static_cast<int>(s.mode), s.faults,
       s.generation, f.sigma_hat, f.m_hat, f.phi_hat, f.w_hat_norm, f.pid_integrator_V, std::ldexp(s.ref.ddx_d.raw, -2),
       f.c_hat, f.theta_hat, f.friction_term_V);
+}
+
+std::uint64_t firmware_trace_hash(const std::vector<FirmwareSample>& rows) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto mix = [&h](std::uint64_t v) {
+    for (int byte = 0; byte < 8; ++byte) {
+      h ^= (v >> (8 * byte)) & 0xffu;
+      h *= 0x100000001b3ull;
+    }
+  };
+  const auto bits = [](double d) { return std::bit_cast<std::uint64_t>(d); };
+  for (const auto& f : rows) {
+    const auto& s = f.record;
+    for (const std::int64_t v :
+         {std::int64_t{s.index}, std::int64_t{s.generation}, std::int64_t{s.adc_counts}, std::int64_t{s.x.raw},
+          std::int64_t{s.v.raw}, std::int64_t{s.ref.x_d.raw}, std::int64_t{s.ref.dx_d.raw},
+          std::int64_t{s.ref.ddx_d.raw}, std::int64_t{s.e.raw}, std::int64_t{s.r.raw}, std::int64_t{s.u.raw},
+          std::int64_t{s.dac_counts}, std::int64_t{static_cast<int>(s.mode)}, std::int64_t{s.faults}})
+      mix(static_cast<std::uint64_t>(v));
+    for (const double d :
+         {f.sigma_hat, f.m_hat, f.phi_hat, f.w_hat_norm, f.pid_integrator_V, f.c_hat, f.theta_hat, f.friction_term_V})
+      mix(bits(d));
+  }
+  return h;
 }
 
 std::string firmware_csv(const std::vector<FirmwareSample>& rows) {
