@@ -63,7 +63,7 @@ def execute(hddsim, args, timeout_s=None):
     """Runs one task where it is called (a local pool process or a Dask worker). Returns a dict:
     ok (bool), row (the metrics row, with run_hash) or error, binary (sha256 of hddsim), host.
     Raises TransientError for failures worth retrying."""
-    host = socket.gethostname()
+    host = f"{socket.gethostname()}:{os.getpid()}"  # one worker process
     try:
         binary = binary_hash(hddsim)
     except OSError as e:
@@ -130,7 +130,7 @@ class Results:
         self.interrupted = interrupted
         self.wall_s = wall_s
         self.run_now = run_now      # tasks run by this invocation
-        self.hosts = hosts          # host -> tasks it ran now
+        self.hosts = hosts          # worker (host:pid) -> tasks it ran now
 
 
 def run_tasks(hddsim, tasks, out, jobs=None, scheduler=None, worker_hddsim=None, retries=2, timeout_s=None,
@@ -161,7 +161,7 @@ def run_tasks(hddsim, tasks, out, jobs=None, scheduler=None, worker_hddsim=None,
             f.write(journal_header)
     todo = [t for t in tasks if t["task_id"] not in done]
     where = f"the Dask cluster at {scheduler}" if scheduler else f"{jobs} local worker(s)"
-    log(f"{tag}: {len(tasks)} tasks, {len(tasks) - len(done)} already done, {len(todo)} to run on {where}")
+    log(f"{tag}: {len(tasks)} tasks, {len(done)} already done, {len(todo)} to run on {where}")
     failed, hosts = {}, {}
     t0 = time.monotonic()
     simulated = sum(t["duration_s"] for t in todo)
