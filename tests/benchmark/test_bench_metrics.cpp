@@ -7,6 +7,7 @@
 
 #include "loop/bench.hpp"
 #include "loop/metrics.hpp"
+#include "loop/trajectory.hpp"
 #include "sim/params.hpp"
 
 namespace hddservo::loop {
@@ -76,6 +77,31 @@ TEST(BenchMetrics, StepsSettlingOvershootAndStaticOffset) {
   EXPECT_NEAR(m.overshoot_pct_worst, 5.0, 1e-4);
   EXPECT_NEAR(m.static_offset_nm_worst, 500.0, 1e-3);
   EXPECT_NEAR(m.static_offset_nm_mean, (20.0 + 500.0 + 20.0) / 3, 1e-3);
+}
+
+TEST(BenchCase, RunHashIsTheTrajectory) {
+  // The campaign's per-task result hash (hddsim bench-case --run-hash): equal for the same run,
+  // different when one sample's one value differs by one LSB, or for another seed.
+  const sim::PlantParams hdd = sim::load_preset("hdd");
+  BenchCase c;
+  c.controller = "nn";
+  c.scenario = "sine200";
+  c.duration_s = 0.05;
+  c.window_s = 0.02;
+  c.seed = 1;
+  std::vector<FirmwareSample> a, b;
+  run_bench_case(hdd, c, &a);
+  run_bench_case(hdd, c, &b);
+  ASSERT_EQ(a.size(), 500u);
+  EXPECT_EQ(firmware_trace_hash(a), firmware_trace_hash(b));
+  b[250].record.u.raw += 1;
+  EXPECT_NE(firmware_trace_hash(a), firmware_trace_hash(b));
+  b = a;
+  b[499].m_hat = std::nextafter(b[499].m_hat, 1.0);
+  EXPECT_NE(firmware_trace_hash(a), firmware_trace_hash(b));
+  c.seed = 2;
+  run_bench_case(hdd, c, &b);
+  EXPECT_NE(firmware_trace_hash(a), firmware_trace_hash(b));
 }
 
 TEST(BenchCase, OneTaskIsReproducibleAndSeedsChangeIt) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -97,7 +98,7 @@ WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c
   const sim::PlantParams plant = bench_plant(nominal, c);
   const params::ParamSet set = bench_params(c, params::default_params());
   const auto samples = static_cast<std::uint32_t>(std::llround(c.duration_s * 1e4));
-  const InProcessRun run = run_in_process(plant, set, samples, true, Recording{false, true});
+  InProcessRun run = run_in_process(plant, set, samples, true, Recording{false, true});
   WindowOptions o;
   o.window_s = c.window_s;
   o.settle_band_um = s.settle_band_um > 0 ? s.settle_band_um : 0.05;
@@ -106,7 +107,7 @@ WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c
       hostlib::to_user(params::kIndex<params::ParamId::dac_full_scale>, set.get<params::ParamId::dac_full_scale>()) *
       32767.0 / 32768.0;
   const WindowMetrics m = compute_window_metrics(run.firmware, o);
-  if (trace != nullptr) *trace = run.firmware;
+  if (trace != nullptr) *trace = std::move(run.firmware);
   return m;
 }
 

@@ -62,22 +62,25 @@ std::string firmware_csv_row(const FirmwareSample& f) {
 }
 
 std::uint64_t firmware_trace_hash(const std::vector<FirmwareSample>& rows) {
+  // FNV-1a's step on 64-bit words, then a shift-xor so that high bits reach the low ones. Each
+  // step is a bijection of h, so a run that differs from another in one word never hashes the same.
   std::uint64_t h = 0xcbf29ce484222325ull;
   const auto mix = [&h](std::uint64_t v) {
-    for (int byte = 0; byte < 8; ++byte) {
-      h ^= (v >> (8 * byte)) & 0xffu;
-      h *= 0x100000001b3ull;
-    }
+    h = (h ^ v) * 0x100000001b3ull;
+    h ^= h >> 32;
+  };
+  const auto pair = [](std::int32_t hi, std::int32_t lo) {
+    return (std::uint64_t{static_cast<std::uint32_t>(hi)} << 32) | static_cast<std::uint32_t>(lo);
   };
   const auto bits = [](double d) { return std::bit_cast<std::uint64_t>(d); };
   for (const auto& f : rows) {
     const auto& s = f.record;
-    for (const std::int64_t v :
-         {std::int64_t{s.index}, std::int64_t{s.generation}, std::int64_t{s.adc_counts}, std::int64_t{s.x.raw},
-          std::int64_t{s.v.raw}, std::int64_t{s.ref.x_d.raw}, std::int64_t{s.ref.dx_d.raw},
-          std::int64_t{s.ref.ddx_d.raw}, std::int64_t{s.e.raw}, std::int64_t{s.r.raw}, std::int64_t{s.u.raw},
-          std::int64_t{s.dac_counts}, std::int64_t{static_cast<int>(s.mode)}, std::int64_t{s.faults}})
-      mix(static_cast<std::uint64_t>(v));
+    mix(pair(static_cast<std::int32_t>(s.index), static_cast<std::int32_t>(s.generation)));
+    mix(pair(s.adc_counts, s.x.raw));
+    mix(pair(s.v.raw, s.ref.x_d.raw));
+    mix(pair(s.ref.dx_d.raw, s.ref.ddx_d.raw));
+    mix(pair(s.e.raw, s.r.raw));
+    mix(pair(s.u.raw, (std::int32_t{s.dac_counts} << 16) | (static_cast<std::int32_t>(s.mode) << 8) | s.faults));
     for (const double d :
          {f.sigma_hat, f.m_hat, f.phi_hat, f.w_hat_norm, f.pid_integrator_V, f.c_hat, f.theta_hat, f.friction_term_V})
       mix(bits(d));

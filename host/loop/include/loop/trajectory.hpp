@@ -45,7 +45,7 @@ std::string firmware_csv_row(const FirmwareSample& f);
 // naming the file and line.
 std::vector<FirmwareSample> read_firmware_csv(const std::string& path);
 
-// FNV-1a (64 bit) over every sample's integers as the firmware has them (ADC counts, x, v, x_d,
+// A 64-bit hash (FNV-1a's step on 64-bit words) of every sample's integers as the firmware has them (ADC counts, x, v, x_d,
 // dx_d, e, r, u in their Q formats, DAC code, mode, faults, the estimates' bit patterns): two runs
 // hash the same exactly when their closed loops are bit for bit the same (scripts/campaign's
 // per-task result hash, docs/campaigns.md).
