@@ -2,12 +2,16 @@
 // row of metrics on stdout (docs/benchmark.md; scripts/benchmark runs the task list).
 //   hddsim bench-case --controller pid --scenario track [--drive 17 --population-seed 1] [--seed 3]
 //                     [--duration-s 20 --window-s 10] [--set pid_kp=0.03] [--header] [--run-hash]
+//   hddsim bench-case --batch < cases.txt     (one case's options per line; scripts/campaign)
 //   hddsim bench-case --list-scenarios
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <iostream>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 #include <memory>
 #include <string>
@@ -28,15 +32,12 @@ namespace {
 struct BenchCaseOptions {
   std::string plant = "hdd", trace;
   hddservo::loop::BenchCase c;
-  bool header = false, list = false, run_hash = false;
+  bool header = false, list = false, run_hash = false, batch = false;
 };
 
-int run_bench_case(const BenchCaseOptions& o) {
+// The row of one case (with the run hash when asked), no newline.
+std::string bench_case_row(const BenchCaseOptions& o) {
   using namespace hddservo;
-  if (o.list) {
-    for (const auto& s : loop::bench_scenarios()) fmt::print("{}\t{}\n", s.name, s.description);
-    return 0;
-  }
   const sim::PlantParams nominal = o.plant.find('/') == std::string::npos && o.plant.find(".toml") == std::string::npos
                                        ? sim::load_preset(o.plant)
                                        : sim::load_plant_file(o.plant);
@@ -44,11 +45,68 @@ int run_bench_case(const BenchCaseOptions& o) {
   const bool keep = !o.trace.empty() || o.run_hash;
   const loop::WindowMetrics m = loop::run_bench_case(nominal, o.c, keep ? &trace : nullptr);
   if (!o.trace.empty()) hostlib::write_file_atomically(o.trace, loop::firmware_csv(trace));
+  if (o.run_hash) return fmt::format("{},{:016x}", loop::bench_csv_row(m), loop::firmware_trace_hash(trace));
+  return loop::bench_csv_row(m);
+}
+
+void add_case_options(CLI::App* sub, BenchCaseOptions& o) {
+  sub->add_option("--plant", o.plant, "nominal plant: file (TOML) or preset name");
+  sub->add_option("--drive", o.c.drive, "0: the nominal drive; i: drive i of the population")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--population-seed", o.c.population_seed, "seed of the drive population");
+  sub->add_option("--population-size", o.c.population_size, "drives in the population")->check(CLI::PositiveNumber);
+  sub->add_option("--controller", o.c.controller, "controller (off, pid, nn, ...)");
+  sub->add_option("--scenario", o.c.scenario, "benchmark scenario (--list-scenarios)");
+  sub->add_option("--seed", o.c.seed, "disturbance seed (0: the plant file's)");
+  sub->add_option("--duration-s", o.c.duration_s, "simulated time")->check(CLI::PositiveNumber);
+  sub->add_option("--window-s", o.c.window_s, "metrics over the last window-s of the run")->check(CLI::PositiveNumber);
+  sub->add_option("--set", o.c.overrides, "NAME=VALUE in user units (repeatable)");
+  sub->add_option("--trace", o.trace, "also write the firmware view of every sample (CSV, as closed-loop --out)");
+  sub->add_flag("--run-hash", o.run_hash,
+                "add a column run_hash: a hash of every sample as the firmware has it (equal hashes: the same run)");
+}
+
+// --batch: one case per line of stdin (the options above, separated by spaces), one answer per
+// line on stdout: "ok ROW" or "error MESSAGE". Each case is run as by its own process (nothing
+// is carried from one case to the next: the plant, parameters and seeds are built per case), so
+// a campaign pays the process start once per batch (docs/campaigns.md).
+int run_bench_batch() {
+  std::string line;
+  while (std::getline(std::cin, line)) {
+    std::vector<std::string> tokens;
+    std::istringstream words(line);
+    for (std::string w; words >> w;) tokens.push_back(w);
+    if (tokens.empty()) continue;
+    BenchCaseOptions o;
+    CLI::App app{"bench-case batch line"};
+    add_case_options(&app, o);
+    std::string answer;
+    try {
+      std::reverse(tokens.begin(), tokens.end());  // CLI11 takes the arguments last first
+      app.parse(tokens);
+      answer = "ok " + bench_case_row(o);
+    } catch (const CLI::ParseError& e) {
+      answer = fmt::format("error {}", e.what());
+    } catch (const std::exception& e) {
+      answer = fmt::format("error {}", e.what());
+    }
+    std::replace(answer.begin(), answer.end(), '\n', ' ');
+    fmt::print("{}\n", answer);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+int run_bench_case(const BenchCaseOptions& o) {
+  using namespace hddservo;
+  if (o.list) {
+    for (const auto& s : loop::bench_scenarios()) fmt::print("{}\t{}\n", s.name, s.description);
+    return 0;
+  }
+  if (o.batch) return run_bench_batch();
+  const std::string row = bench_case_row(o);
   if (o.header) fmt::print("{}{}\n", loop::bench_csv_header(), o.run_hash ? ",run_hash" : "");
-  if (o.run_hash)
-    fmt::print("{},{:016x}\n", loop::bench_csv_row(m), loop::firmware_trace_hash(trace));
-  else
-    fmt::print("{}\n", loop::bench_csv_row(m));
+  fmt::print("{}\n", row);
   return 0;
 }
 
@@ -57,22 +115,11 @@ int run_bench_case(const BenchCaseOptions& o) {
 void add_bench_case_command(CLI::App& app, Action& action) {
   auto o = std::make_shared<BenchCaseOptions>();
   CLI::App* sub = app.add_subcommand("bench-case", "one benchmark task: one CSV row of metrics (docs/benchmark.md)");
-  sub->add_option("--plant", o->plant, "nominal plant: file (TOML) or preset name");
-  sub->add_option("--drive", o->c.drive, "0: the nominal drive; i: drive i of the population")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--population-seed", o->c.population_seed, "seed of the drive population");
-  sub->add_option("--population-size", o->c.population_size, "drives in the population")->check(CLI::PositiveNumber);
-  sub->add_option("--controller", o->c.controller, "controller (off, pid, nn, ...)");
-  sub->add_option("--scenario", o->c.scenario, "benchmark scenario (--list-scenarios)");
-  sub->add_option("--seed", o->c.seed, "disturbance seed (0: the plant file's)");
-  sub->add_option("--duration-s", o->c.duration_s, "simulated time")->check(CLI::PositiveNumber);
-  sub->add_option("--window-s", o->c.window_s, "metrics over the last window-s of the run")->check(CLI::PositiveNumber);
-  sub->add_option("--set", o->c.overrides, "NAME=VALUE in user units (repeatable)");
-  sub->add_option("--trace", o->trace, "also write the firmware view of every sample (CSV, as closed-loop --out)");
+  add_case_options(sub, *o);
   sub->add_flag("--header", o->header, "print the CSV header first");
-  sub->add_flag("--run-hash", o->run_hash,
-                "add a column run_hash: FNV-1a 64 of every sample as the firmware has it (equal hashes: the same run)");
   sub->add_flag("--list-scenarios", o->list, "list the scenarios and exit");
+  sub->add_flag("--batch", o->batch,
+                "read one case per line of stdin (these options), answer one line each: ok ROW or error MESSAGE");
   sub->callback([o, &action] { action = [o] { return run_bench_case(*o); }; });
 }
 

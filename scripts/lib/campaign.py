@@ -12,6 +12,9 @@ there, default the same path). Each result carries the SHA-256 of the binary tha
 a row of another binary is an error, not a result (same numbers wherever a task runs). A task's
 row ends in run_hash, the trajectory's hash (hddsim bench-case --run-hash).
 
+Tasks go to the workers in batches (batch: tasks per hddsim process; 0: about a simulated second
+each, execute_batch), each task still its own row, its own result and its own refusal.
+
 Failures: hddsim refusing a task (exit 1 or 2: bad parameter, bad scenario) is final at once
 (it would refuse again); anything else (a crash, a signal, a timeout, a worker lost) is retried
 `retries` times (Dask: retries= of submit, and the scheduler reruns the tasks of a lost worker),
@@ -81,6 +84,50 @@ def execute(hddsim, args, timeout_s=None):
     return dict(ok=True, row=r.stdout.strip(), binary=binary, host=host)
 
 
+def execute_batch(hddsim, batch, timeout_s=None):
+    """Several tasks in one hddsim process (bench-case --batch: one case per stdin line, one answer
+    per line): a list of execute()'s results, in order. The process start (most of a short run's
+    cost, docs/campaigns.md) is paid once. A crash or a wrong answer count fails the whole batch
+    (TransientError: retried as a whole)."""
+    if len(batch) == 1 or any(any(c.isspace() for c in a) for args in batch for a in args):
+        return [execute(hddsim, args, timeout_s) for args in batch]
+    host = f"{socket.gethostname()}:{os.getpid()}"
+    try:
+        binary = binary_hash(hddsim)
+    except OSError as e:
+        return [dict(ok=False, error=f"{host}: hddsim {hddsim}: {e.strerror}", binary="", host=host)] * len(batch)
+    stdin = "".join(" ".join(["--run-hash"] + list(args)) + "\n" for args in batch)
+    try:
+        r = subprocess.run([hddsim, "bench-case", "--batch"], input=stdin, capture_output=True, text=True,
+                           timeout=None if timeout_s is None else timeout_s * len(batch))
+    except subprocess.TimeoutExpired:
+        raise TransientError(f"{host}: hddsim bench-case --batch of {len(batch)}: no result within {timeout_s} s per task")
+    answers = r.stdout.splitlines()
+    if r.returncode != 0 or len(answers) != len(batch):
+        raise TransientError(f"{host}: hddsim bench-case --batch of {len(batch)}: exit status {r.returncode}, "
+                             f"{len(answers)} answers: {r.stderr.strip()[:200]}")
+    out = []
+    for a in answers:
+        if a.startswith("ok "):
+            out.append(dict(ok=True, row=a[3:], binary=binary, host=host))
+        else:
+            out.append(dict(ok=False, error=f"hddsim bench-case refused: {a.removeprefix('error ')}", binary=binary,
+                            host=host))
+    return out
+
+
+def batch_size(todo, workers, requested):
+    """Tasks per process: as asked, or (0) about 1 simulated second per batch, at most 25, and at
+    least 4 batches per worker so that the workers stay evenly loaded."""
+    if requested:
+        return requested
+    if not todo:
+        return 1
+    mean = sum(t["duration_s"] for t in todo) / len(todo)
+    k = max(1, min(25, round(1.0 / mean) if mean > 0 else 25))
+    return max(1, min(k, len(todo) // (4 * max(1, workers))))
+
+
 def bench_args(controller, scenario, drive, seed, population_seed, population_size, duration_s, window_s, overrides=()):
     """The bench-case arguments of one task; overrides: NAME=VALUE strings (user units)."""
     args = ["--controller", controller, "--scenario", scenario, "--drive", str(drive), "--seed", str(seed),
@@ -134,7 +181,7 @@ class Results:
 
 
 def run_tasks(hddsim, tasks, out, jobs=None, scheduler=None, worker_hddsim=None, retries=2, timeout_s=None,
-              stop_after=0, fresh=False, tag="campaign"):
+              stop_after=0, fresh=False, tag="campaign", batch=0):
     """Runs the tasks not in the journal; see the module's doc. hddsim: the local binary (its hash
     keys the journal, it gives the metrics header)."""
     ids = [t["task_id"] for t in tasks]
@@ -200,43 +247,54 @@ def run_tasks(hddsim, tasks, out, jobs=None, scheduler=None, worker_hddsim=None,
 
         run = _run_dask if scheduler else _run_local
         interrupted = run(todo, finish, hddsim=worker_hddsim or hddsim, jobs=jobs, scheduler=scheduler, retries=retries,
-                          timeout_s=timeout_s)
+                          timeout_s=timeout_s, batch=batch)
     wall = time.monotonic() - t0
     if interrupted:
         log(f"{tag}: stopped after {state['finished']} task(s); rerun to resume ({len(tasks) - len(done)} left)")
     return Results(header, done, failed, interrupted, wall, len(todo), hosts)
 
 
-def _run_local(todo, finish, hddsim, jobs, retries, timeout_s, **_):
-    """A pool of worker processes, each running one hddsim at a time; a transient failure is
-    resubmitted (a broken pool replaced) up to `retries` times."""
+def _run_local(todo, finish, hddsim, jobs, retries, timeout_s, batch, **_):
+    """A pool of worker processes, each running one hddsim at a time (a batch of tasks each); a
+    transient failure is resubmitted (a broken pool replaced) up to `retries` times."""
+    k = batch_size(todo, jobs, batch)
+    groups = [todo[i:i + k] for i in range(0, len(todo), k)]
     attempts = {}
     pending = {}
     pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs)
+
+    def submit(g):
+        pending[pool.submit(execute_batch, hddsim, [t["args"] for t in g], timeout_s)] = g
+
     try:
-        for t in todo:
-            pending[pool.submit(execute, hddsim, t["args"], timeout_s)] = t
+        for g in groups:
+            submit(g)
         while pending:
             fut = next(concurrent.futures.as_completed(pending))
-            t = pending.pop(fut)
+            g = pending.pop(fut)
             try:
-                stop = finish(t, fut.result())
+                results = fut.result()
             except (TransientError, concurrent.futures.process.BrokenProcessPool, OSError) as e:
-                attempts[t["task_id"]] = attempts.get(t["task_id"], 0) + 1
-                if attempts[t["task_id"]] <= retries:
-                    log(f"campaign: task {t['task_id']} attempt {attempts[t['task_id']]} failed ({e}); retrying")
+                key = g[0]["task_id"]
+                attempts[key] = attempts.get(key, 0) + 1
+                if attempts[key] <= retries:
+                    log(f"campaign: {len(g)} task(s) from {key} on: attempt {attempts[key]} failed ({e}); retrying")
                     if isinstance(e, concurrent.futures.process.BrokenProcessPool):
                         # Every pending future of a broken pool fails: move them all to a new pool.
                         pool.shutdown(wait=False, cancel_futures=True)
                         pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs)
-                        moved = list(pending.values()) + [t]
-                        pending = {pool.submit(execute, hddsim, x["args"], timeout_s): x for x in moved}
+                        moved = list(pending.values()) + [g]
+                        pending.clear()
+                        for x in moved:
+                            submit(x)
                     else:
-                        pending[pool.submit(execute, hddsim, t["args"], timeout_s)] = t
+                        submit(g)
                     continue
-                stop = finish(t, None, error=f"{e} (after {retries} retries)")
-            if stop:
-                return True
+                results = [None] * len(g)
+                error = f"{e} (after {retries} retries)"
+            for t, result in zip(g, results):
+                if finish(t, result, error=None if result is not None else error):
+                    return True
         return False
     except KeyboardInterrupt:
         return True
@@ -244,7 +302,7 @@ def _run_local(todo, finish, hddsim, jobs, retries, timeout_s, **_):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _run_dask(todo, finish, hddsim, scheduler, retries, timeout_s, **_):
+def _run_dask(todo, finish, hddsim, scheduler, retries, timeout_s, batch, **_):
     """Every task a future on the cluster (retries=; the scheduler reruns a lost worker's tasks);
     results gathered as they complete."""
     try:
@@ -257,21 +315,24 @@ def _run_dask(todo, finish, hddsim, scheduler, retries, timeout_s, **_):
     client = distributed.Client(scheduler, timeout="30s")
     try:
         run_id = uuid.uuid4().hex[:8]  # unique keys: never a cached result of an earlier run
+        k = batch_size(todo, sum(client.nthreads().values()), batch)
         futures = {}
-        for i, t in enumerate(todo):
-            fut = client.submit(execute, hddsim, t["args"], timeout_s, key=f"hddsim-bench-case-{run_id}-{i}",
-                                retries=retries, pure=False)
-            futures[fut] = t
+        for i in range(0, len(todo), k):
+            g = todo[i:i + k]
+            fut = client.submit(execute_batch, hddsim, [t["args"] for t in g], timeout_s,
+                                key=f"hddsim-bench-case-{run_id}-{i}", retries=retries, pure=False)
+            futures[fut] = g
         try:
             for fut in distributed.as_completed(list(futures)):
-                t = futures[fut]
+                g = futures[fut]
                 if fut.status == "finished":
-                    stop = finish(t, fut.result())
+                    results, error = fut.result(), None
                 else:
                     exc = fut.exception()
-                    stop = finish(t, None, error=f"{type(exc).__name__}: {exc} (after {retries} retries)")
-                if stop:
-                    return True
+                    results, error = [None] * len(g), f"{type(exc).__name__}: {exc} (after {retries} retries)"
+                for t, result in zip(g, results):
+                    if finish(t, result, error=error):
+                        return True
             return False
         except KeyboardInterrupt:
             return True

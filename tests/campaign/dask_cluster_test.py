@@ -5,10 +5,11 @@ dask-worker processes on a local port, no mocks.
     dask_cluster_test.py REPO_ROOT HDDSIM WORK_DIR cluster   # the cluster checks below
     dask_cluster_test.py REPO_ROOT HDDSIM WORK_DIR file      # campaign-file errors (no cluster)
 
-cluster: a 12-task campaign run locally and on the cluster gives the same results.csv bytes (and
-the same run_hash per task; both workers ran tasks; seeds and drives differ in their hashes); a
+cluster: a 12-task campaign run locally (a process per task) and on the cluster (4 tasks per
+process) gives the same results.csv bytes (and the same run_hash per task; both workers ran tasks;
+seeds and drives differ in their hashes); a
 campaign with a parameter the engine refuses exits 5, names the failed tasks, keeps their error
-in their rows and completes the others; a run stopped after 5 tasks and resumed on the cluster
+in their rows and completes the others (in the same batches as the refused ones); a run stopped after 5 tasks and resumed on the cluster
 runs only the other 7 and gives the same bytes; a worker killed mid-run loses nothing (the
 scheduler reruns its tasks on the other worker) and the table is again the same.
 """
@@ -89,6 +90,7 @@ def file_errors():
         (dict(parameter_sets='[{ name = "a b", set = {} }]'), "parameter_sets[0].name"),
         (dict(parameter_sets='[{ name = "a", set = { pid_kp = "x" } }]'), "parameter_sets[0].set.pid_kp: 'x' is not a number"),
         (dict(parameter_sets='[{ name = "a" }, { name = "a" }]'), "parameter_sets: the name a is used twice"),
+        (dict(parameter_sets='[{ name = "a", set = { "pid kp" = 1 } }]'), "the parameter name 'pid kp' has a space"),
     ]
     for i, (change, expected) in enumerate(cases):
         fields = dict(base, **change)
@@ -146,7 +148,8 @@ def start_cluster():
 
 def cluster():
     spec = write("campaign.toml", CAMPAIGN)
-    rc, _, err = campaign(spec, "--out", os.path.join(work, "local"), "--jobs", "2")
+    # One process per task here; batches of 4 tasks per process on the cluster below.
+    rc, _, err = campaign(spec, "--out", os.path.join(work, "local"), "--jobs", "2", "--batch", "1")
     if rc != 0:
         fail(f"local run: exit {rc}: {err}")
     local = read_bytes(os.path.join(work, "local"))
@@ -161,7 +164,7 @@ def cluster():
     try:
         # 1. The same table on the cluster, bit for bit, both workers used.
         out = os.path.join(work, "dask")
-        rc, _, err = campaign(spec, "--out", out, "--scheduler", address)
+        rc, _, err = campaign(spec, "--out", out, "--scheduler", address, "--batch", "4")
         if rc != 0:
             fail(f"cluster run: exit {rc}: {err}")
         if read_bytes(out) != local:
@@ -175,7 +178,7 @@ def cluster():
         bad = write("bad.toml", CAMPAIGN.replace('scenarios = ["track", "step0.5", "sine200"]', 'scenarios = ["track"]')
                     + '[[parameter_sets]]\nname = "default"\n[[parameter_sets]]\nname = "kp"\nset = { pid_kp = [0.03, 1e9] }\n')
         out = os.path.join(work, "bad")
-        rc, _, err = campaign(bad, "--out", out, "--scheduler", address, "--retries", "1")
+        rc, _, err = campaign(bad, "--out", out, "--scheduler", address, "--retries", "1", "--batch", "3")
         table = read_table(out)
         failed = [r for r in table if r["status"] == "failed"]
         ok = [r for r in table if r["status"] == "ok"]
