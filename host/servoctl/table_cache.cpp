@@ -50,8 +50,8 @@ std::optional<std::vector<ParamMeta>> load_cached_table(const std::filesystem::p
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
     if (j.at("format").get<int>() != kCacheFormat) {
-      why_not = fmt::format("{}: format {} (this servoctl writes {})", path.string(), j.at("format").dump(),
-                            kCacheFormat);
+      why_not =
+          fmt::format("{}: format {} (this servoctl writes {})", path.string(), j.at("format").dump(), kCacheFormat);
       return std::nullopt;
     }
     for (const auto& e : j.at("params")) {
@@ -86,7 +86,8 @@ void store_cached_table(const std::filesystem::path& dir, std::uint32_t hash, co
                       {"min", p.min},
                       {"max", p.max},
                       {"default", p.def}});
-  const nlohmann::json j = {{"format", kCacheFormat}, {"describe_hash", fmt::format("{:08x}", hash)}, {"params", params}};
+  const nlohmann::json j = {
+      {"format", kCacheFormat}, {"describe_hash", fmt::format("{:08x}", hash)}, {"params", params}};
   const auto path = table_cache_file(dir, hash);
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
