@@ -301,6 +301,7 @@ HDDSERVO_PART void derive_nn_learning(const ParamSet& set, control::AdaptiveNnCo
   check.require<ParamId::nn_k_theta>(to_gain(T * param_real<ParamId::nn_k_theta>(set), 59 - 14, nn.theta_gain));
   check.require<ParamId::nn_theta_gate>(
       to_gain(reciprocal(param_real<ParamId::nn_theta_gate>(set)), 30 - 14, nn.inv_theta_gate));
+  nn.theta_per_direction = set.get<ParamId::nn_theta_dirs>() != 0;
   // Seek mode: V_seek = alpha u_max / (m_nom lambda), the approach velocity from which the linear
   // zone's exponential braking (lambda^2 e at its edge) needs alpha of the driver's acceleration.
   // Off (no bound) for alpha = 0, lambda = 0, m_nom = 0 or a V_seek beyond the Q14 range.

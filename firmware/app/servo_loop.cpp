@@ -70,7 +70,7 @@ void ServoLoop::freeze_nn_estimates(std::uint8_t mask) {
   if (mask & 4u) est.phi_hat = {};
   if (mask & 8u) est.w_scaled.fill(0);
   if (mask & 16u) est.c_hat = {};
-  if (mask & 32u) est.theta_hat = {};
+  if (mask & 32u) est.theta_hat = est.theta_other = {};
 }
 
 void ServoLoop::end_injection(InjectionState why) {

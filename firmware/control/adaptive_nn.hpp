@@ -20,7 +20,9 @@
 //   theta^_k+1 = clamp(theta^_k + T k_theta rho_k r_k, +-u_max)            integral action in r,
 //                rho_k = 1 - min(1, max(|l_k|, |v_k|) / Phi_theta), only while the reference holds
 //                still (dx_d,k = ddx_d,k = 0; otherwise theta^ is held), and held while the DAC
-//                saturates and the increment would push it further (anti-windup)
+//                saturates and the increment would push it further (anti-windup); with
+//                nn_theta_dirs one theta^ per direction of the last reference step (the other
+//                one held: swapped in when the reference steps that way again)
 // Not in the paper (docs/control.md says why): the projection of phi^ onto [0, phi_max] (phi_max
 // = 0: the DAC range), the Coulomb estimate c^ (a regressor with the friction's sign structure,
 // psi, so that the estimate can also go down: it learns the level instead of bounding it),
@@ -65,6 +67,7 @@ struct AdaptiveNnConfig {
   fixed::Gain<Velocity_um_s, Unit> inv_theta_gate;                          // |dx_r| -> |dx_r| / Phi_theta
   fixed::Gain<Velocity_um_s, VoltsWide> theta_gain;                         // rho r -> theta^: T k_theta
   Velocity_um_s seek_velocity = Velocity_um_s::from_raw(fixed::kInt32Max);  // V_seek: lambda e's bound (seek mode)
+  bool theta_per_direction = false;                                         // nn_theta_dirs
   VoltsWide estimate_max{};  // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
   Volts u_max{};             // DAC range
   RbfConfig rbf;
@@ -76,6 +79,11 @@ struct AdaptiveNnEstimates {
   VoltsWide phi_hat{};
   VoltsWide c_hat{};      // Coulomb level, [0, u_max]
   VoltsWide theta_hat{};  // constant force (integral action in r), [-u_max, u_max]
+  // theta^ per approach direction (nn_theta_dirs): the other direction's theta^, held until the
+  // reference steps that way again; x_d of the last still sample and the last step's sign.
+  VoltsWide theta_other{};
+  std::int32_t last_x_d_raw = 0;
+  std::int32_t direction = 0;
   // W^_i = w_scale 2^-32 w_scaled[i] 2^-28 V (control/nn_weights.hpp): the leakage scales
   // w_scale, shared by all weights; w_scale_inv = 1 / (w_scale 2^-32) in Q29, for the increments.
   std::array<std::int32_t, kMaxNodes> w_scaled{};
@@ -304,6 +312,19 @@ class AdaptiveNnController {
     // with it. rho r with rho = 1 - min(1, max(|dx_r|, |v|) / Phi_theta) (dx_r = -lambda e):
     // near the target and with the head (nearly) still, not while it slides towards it.
     if (in.dx_d.raw != 0 || in.ddx_d.raw != 0) return;
+    // One theta^ per direction of the last reference step: at rest after an approach the bristles
+    // hold the head with a force whose sign is the approach's (docs/control.md), so each
+    // direction's theta^ starts its level where the last level of that direction ended.
+    if (c.theta_per_direction && in.x_d.raw != est.last_x_d_raw) {
+      const std::int32_t dir = in.x_d.raw > est.last_x_d_raw ? 1 : -1;
+      est.last_x_d_raw = in.x_d.raw;
+      if (dir != est.direction) {
+        est.direction = dir;
+        const VoltsWide t = est.theta_hat;
+        est.theta_hat = est.theta_other;
+        est.theta_other = t;
+      }
+    }
     const fixed::Magnitude<Velocity_um_s> far = fixed::magnitude(lambda_e), moving = fixed::magnitude(in.v);
     const auto gate = fixed::apply(c.inv_theta_gate, far.raw > moving.raw ? far : moving);
     const Unit rho = Unit::from_raw(gate.raw >= kOneWide.raw ? 0 : static_cast<std::int32_t>(kOneWide.raw - gate.raw));

@@ -45,6 +45,7 @@ enum class ParamId : std::uint16_t {
   nn_theta_gate = 36,
   nn_seek_accel = 37,  // seek mode (docs/control.md, issue 11)
   nn_coulomb_fmax = 38,
+  nn_theta_dirs = 39,  // theta^ per approach direction (docs/control.md, issue 11 session 8)
   // RBF network: a grid of nx * nv Gaussian nodes over (x, dx)
   rbf_nx = 40,
   rbf_nv = 41,
@@ -160,13 +161,16 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
                      "Phi_c: psi = sat(dx_d / Phi_c), the direction of the reference velocity"),
     detail::quantity(ParamId::nn_k_theta, "nn_k_theta", "V/um", 24, 0_dec, 100_dec, 0.08_dec,
                      "k_theta: integral action in r, theta^ learns by k_theta rho r (not in the paper; 0: off)"),
-    detail::quantity(ParamId::nn_theta_gate, "nn_theta_gate", "um/s", 14, 1_dec, 1e5_dec, 1000_dec,
+    detail::quantity(ParamId::nn_theta_gate, "nn_theta_gate", "um/s", 14, 1_dec, 1e5_dec, 700_dec,
                      "Phi_theta: rho = 1 - min(1, |dx_r| / Phi_theta) gates the integral action (only while dx_d = 0)"),
     detail::quantity(ParamId::nn_seek_accel, "nn_seek_accel", "1", 16, 0_dec, 1_dec, 0.5_dec,
                      "seek mode: lambda e is limited to alpha u_max / (nominal_mass lambda), alpha = this share of the "
                      "driver's acceleration (0: off)"),
     detail::quantity(ParamId::nn_coulomb_fmax, "nn_coulomb_fmax", "Hz", 16, 0_dec, 5000_dec, 150_dec,
                      "c^ is held while the reference is a sine tone above this (the tone, ref_freq / 2; 0: no limit)"),
+    detail::choice(ParamId::nn_theta_dirs, "nn_theta_dirs", 0, 1, 1,
+                   "1: one theta^ per direction of the last reference step (the bristles' hold after an approach "
+                   "from either side); 0: one theta^"),
 
     detail::choice(ParamId::rbf_nx, "rbf_nx", 1, 7, 3, "RBF grid nodes along x (1..7)"),
     detail::choice(ParamId::rbf_nv, "rbf_nv", 1, 7, 5, "RBF grid nodes along dx (1..7)"),

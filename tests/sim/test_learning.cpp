@@ -110,6 +110,28 @@ TEST(FrictionLearning, SaturatingSeeksSettleOnTheNominalDrive) {
   EXPECT_LE(m.overshoot_nm_worst, 17.0 + 3.0);
 }
 
+// No overshoot on the 0.5 um steps (session 8): the head's true position (the plant's, without
+// the LDV noise, whose single-sample peaks of ~16 nm the firmware's measured error shows in every
+// 50 ms level whatever the law) crosses the target by less than the +-15 nm settling band, on
+// the long steps of both sizes, while the steps still settle within 5 ms and end within 10 nm.
+// Session 7's law (one theta^, gate 1000 um/s): 25 nm on settle0.5 (theta^ wound up on the
+// approach); this law 10.4 nm, the hold's own motion (settle5: 11.8 nm, no approach overshoot).
+TEST(FrictionLearning, SmallStepsDoNotOvershootOnTheNominalDrive) {
+  for (const std::string scenario : {"settle0.5", "settle5"}) {
+    const loop::WindowMetrics m = bench(scenario, 0, 2.0, 1.5);
+    std::printf(
+        "%s: head overshoot %.1f nm worst (measured %.1f nm), settling %.2f ms mean, static offset %.2f nm "
+        "worst, %d of %d not settled\n",
+        scenario.c_str(), m.head_overshoot_nm_worst, m.overshoot_nm_worst, m.settling_ms_mean, m.static_offset_nm_worst,
+        m.steps_not_settled, m.steps);
+    ASSERT_GE(m.steps, 25) << scenario;
+    EXPECT_LE(m.head_overshoot_nm_worst, 15.0) << scenario;
+    EXPECT_LE(m.settling_ms_mean, 5.0) << scenario;
+    EXPECT_LE(m.static_offset_nm_worst, 10.0) << scenario;
+    EXPECT_EQ(m.steps_not_settled, 0) << scenario;
+  }
+}
+
 // The held-out population's worst static offset of session 6 (drive 71, settle5: one direction
 // stuck 0.35 um short, 192 nm mean, 49 of 99 levels unsettled): the theta^ gate with the head's
 // speed opens there (docs/control.md, "Seek mode and the learning gates").

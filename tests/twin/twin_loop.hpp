@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "app/loop_config.hpp"
 #include "control/reference.hpp"
@@ -29,8 +30,9 @@ struct TwinEstimates {
   double sigma_hat = 0;
   double m_hat = 0;
   double phi_hat = 0;
-  double c_hat = 0;      // Coulomb level
-  double theta_hat = 0;  // integral action in r
+  double c_hat = 0;        // Coulomb level
+  double theta_hat = 0;    // integral action in r
+  double theta_other = 0;  // the other approach direction's theta^ (nn_theta_dirs)
   std::array<double, control::kMaxNodes> w_hat{};
 };
 
@@ -90,6 +92,7 @@ class TwinLoop {
       control::Accel_um_s2 ddx_d;
       reference_.next(config_.reference, x_d, dx_d, ddx_d);
       reference_still_ = dx_d.raw == 0 && ddx_d.raw == 0;
+      x_d_raw_ = x_d.raw;
     }
 
     const double u_max = param<ParamId::dac_full_scale>(p_) * 32767.0 / 32768.0;
@@ -184,6 +187,16 @@ class TwinLoop {
         !reference_still_
             ? 0.0
             : 1.0 - std::min(1.0, std::max(std::abs(dx_r), std::abs(s.v_um_s)) / param<ParamId::nn_theta_gate>(p_));
+    // theta^ per direction of the last reference step (nn_theta_dirs): the firmware's quantised
+    // x_d decides when a step happened, as it decides reference_still_.
+    if (reference_still_ && p_.get<ParamId::nn_theta_dirs>() != 0 && x_d_raw_ != last_x_d_raw_) {
+      const int dir = x_d_raw_ > last_x_d_raw_ ? 1 : -1;
+      last_x_d_raw_ = x_d_raw_;
+      if (dir != direction_) {
+        direction_ = dir;
+        std::swap(est_.theta_hat, est_.theta_other);
+      }
+    }
     const double step_theta = T * param<ParamId::nn_k_theta>(p_) * rho * r;
     const bool held = (u_unsat > u_max && step_theta < 0) || (u_unsat < -u_max && step_theta > 0);
     if (!held) est_.theta_hat = std::clamp(est_.theta_hat + step_theta, -u_max, u_max);
@@ -199,6 +212,8 @@ class TwinLoop {
   app::LoopConfig config_{};
   control::ReferenceGenerator reference_;
   bool reference_still_ = false;
+  std::int32_t x_d_raw_ = 0, last_x_d_raw_ = 0;
+  int direction_ = 0;
   bool started_ = false;
   double last_x_ = 0;
   double v_ = 0;

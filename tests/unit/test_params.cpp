@@ -59,7 +59,7 @@ TEST(ParamTable, DefaultsReadBackInUserUnits) {
   EXPECT_NEAR(value(ParamId::nn_k_c), 3e-4, 3e-4 * 1e-6);
   EXPECT_DOUBLE_EQ(value(ParamId::nn_coulomb_layer), 50.0);
   EXPECT_NEAR(value(ParamId::nn_k_theta), 0.08, 0.08 * 1e-6);
-  EXPECT_DOUBLE_EQ(value(ParamId::nn_theta_gate), 1000.0);
+  EXPECT_DOUBLE_EQ(value(ParamId::nn_theta_gate), 700.0);
 }
 
 TEST(ServoLoopParams, OutOfRangeIsRejectedAndActiveSetUnchanged) {

@@ -8,6 +8,7 @@
 #include "hostlib/param_file.hpp"
 #include "hostlib/param_units.hpp"
 #include "loop/trajectory.hpp"
+#include "sim/disturbance.hpp"
 #include "sim/population.hpp"
 
 namespace hddservo::loop {
@@ -97,7 +98,7 @@ WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c
   const sim::PlantParams plant = bench_plant(nominal, c);
   const params::ParamSet set = bench_params(c, params::default_params());
   const auto samples = static_cast<std::uint32_t>(std::llround(c.duration_s * 1e4));
-  const InProcessRun run = run_in_process(plant, set, samples, true, Recording{false, true});
+  const InProcessRun run = run_in_process(plant, set, samples, true, Recording{true, true});
   WindowOptions o;
   o.window_s = c.window_s;
   o.settle_band_um = s.settle_band_um > 0 ? s.settle_band_um : 0.05;
@@ -105,7 +106,12 @@ WindowMetrics run_bench_case(const sim::PlantParams& nominal, const BenchCase& c
   o.u_max_V =
       hostlib::to_user(params::kIndex<params::ParamId::dac_full_scale>, set.get<params::ParamId::dac_full_scale>()) *
       32767.0 / 32768.0;
-  const WindowMetrics m = compute_window_metrics(run.firmware, o);
+  // The head on the track without the sensor: y plus the runout the sensor adds at each sample.
+  std::vector<double> head_um(run.plant.size());
+  sim::Runout runout(plant.runout);
+  for (std::size_t k = 0; k < head_um.size(); ++k)
+    head_um[k] = run.plant[k].y_um + runout.position_at_sample_um(k, 1e-4);
+  const WindowMetrics m = compute_window_metrics(run.firmware, o, &head_um);
   if (trace != nullptr) *trace = run.firmware;
   return m;
 }
@@ -118,20 +124,20 @@ std::string bench_csv_header() {
          "settling_ms_mean,settling_ms_worst,static_offset_nm_mean,static_offset_nm_worst,transient_rms_error_um,"
          "final_m_hat,final_sigma_hat,final_phi_hat,final_w_hat_norm,max_abs_m_hat,max_abs_sigma_hat,max_abs_phi_hat,"
          "max_w_hat_norm,"
-         "final_c_hat,final_theta_hat,max_abs_c_hat,max_abs_theta_hat";
+         "final_c_hat,final_theta_hat,max_abs_c_hat,max_abs_theta_hat,head_overshoot_nm_worst";
 }
 
 std::string bench_csv_row(const WindowMetrics& m) {
   return fmt::format(
       "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{"
       ":.6g},{:.6g},{:.6g},"
-      "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}",
+      "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}",
       m.window_s, m.rms_error_um, m.peak_error_um, m.mean_error_nm, m.pes_3sigma_nm, m.pes_3sigma_pct_track,
       m.rms_command_mV, m.peak_command_mV, m.command_hf_rms_mV, m.saturated_pct, m.steps, m.steps_not_settled,
       m.overshoot_pct_mean, m.overshoot_pct_worst, m.overshoot_nm_worst, m.settling_ms_mean, m.settling_ms_worst,
       m.static_offset_nm_mean, m.static_offset_nm_worst, m.transient_rms_error_um, m.final_m_hat, m.final_sigma_hat,
       m.final_phi_hat, m.final_w_hat_norm, m.max_abs_m_hat, m.max_abs_sigma_hat, m.max_abs_phi_hat, m.max_w_hat_norm,
-      m.final_c_hat, m.final_theta_hat, m.max_abs_c_hat, m.max_abs_theta_hat);
+      m.final_c_hat, m.final_theta_hat, m.max_abs_c_hat, m.max_abs_theta_hat, m.head_overshoot_nm_worst);
 }
 
 }  // namespace hddservo::loop

@@ -160,7 +160,10 @@ double mean_square_above(const std::vector<double>& x, double f_Hz) {
   return total / segments;
 }
 
-WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, const WindowOptions& o) {
+WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, const WindowOptions& o,
+                                     const std::vector<double>* head_um) {
+  if (head_um != nullptr && head_um->size() != run.size())
+    throw std::invalid_argument("the head's positions and the firmware view of a run differ in length");
   constexpr double T = 1e-4;
   WindowMetrics m;
   const std::size_t n = run.size();
@@ -231,12 +234,13 @@ WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, con
     const std::size_t tail = std::min(tail_max, (k1 - k0) / 5);
     if (k1 - k0 <= hold || tail == 0 || std::abs(size) < 1e-9) continue;
     const double dir = size > 0 ? 1.0 : -1.0;
-    double overshoot = 0, tail_sum = 0;
+    double overshoot = 0, head_overshoot = 0, tail_sum = 0;
     // Settled at the first sample from which |e| stays within the band for the hold time.
     std::size_t inside_from = k0, settled_at = k1;
     for (std::size_t k = k0; k < k1; ++k) {
       const double e = e_um(k);
       overshoot = std::max(overshoot, dir * e);
+      if (head_um != nullptr) head_overshoot = std::max(head_overshoot, dir * ((*head_um)[k] - target));
       if (std::abs(e) > o.settle_band_um)
         inside_from = k + 1;
       else if (settled_at == k1 && k + 1 - inside_from >= hold)
@@ -250,6 +254,7 @@ WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, con
     m.overshoot_pct_mean += 100.0 * overshoot / std::abs(size);
     m.overshoot_pct_worst = std::max(m.overshoot_pct_worst, 100.0 * overshoot / std::abs(size));
     m.overshoot_nm_worst = std::max(m.overshoot_nm_worst, 1e3 * overshoot);
+    m.head_overshoot_nm_worst = std::max(m.head_overshoot_nm_worst, 1e3 * head_overshoot);
     m.settling_ms_mean += settling_ms;
     m.settling_ms_worst = std::max(m.settling_ms_worst, settling_ms);
     m.static_offset_nm_mean += offset_nm;

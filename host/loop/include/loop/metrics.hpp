@@ -58,6 +58,10 @@ struct WindowMetrics {
   double rms_command_mV = 0, peak_command_mV = 0, command_hf_rms_mV = 0, saturated_pct = 0;
   int steps = 0, steps_not_settled = 0;
   double overshoot_pct_mean = 0, overshoot_pct_worst = 0, overshoot_nm_worst = 0;
+  // The same worst overshoot of the head's true position on the track (the plant's y plus the
+  // runout, without the LDV noise and the ADC's quantisation) against x_d: the step response
+  // without the sensor's noise peaks; 0 without plant data.
+  double head_overshoot_nm_worst = 0;
   double settling_ms_mean = 0, settling_ms_worst = 0;            // unsettled levels count as their length
   double static_offset_nm_mean = 0, static_offset_nm_worst = 0;  // |mean e| over each level's tail
   double transient_rms_error_um = 0;                             // t in [0.5, 1] s
@@ -66,7 +70,10 @@ struct WindowMetrics {
   double final_c_hat = 0, final_theta_hat = 0, max_abs_c_hat = 0, max_abs_theta_hat = 0;  // friction learning (V)
 };
 
-WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, const WindowOptions& options);
+// head_um: the head's true position on the track at every sample of the run (y + runout), for
+// head_overshoot_nm_worst; may be null.
+WindowMetrics compute_window_metrics(const std::vector<FirmwareSample>& run, const WindowOptions& options,
+                                     const std::vector<double>* head_um = nullptr);
 
 // Mean square of the part of x above f_Hz (Welch: 1024-point Hann segments, half overlap; the
 // whole record if shorter), at the 10 kHz sample rate.
