@@ -60,19 +60,6 @@ Real reciprocal(Real a) {                                     // a > 0
 
 bool is_zero(Real a) { return a.mant == 0; }
 
-// sqrt(a): the integer square root of the mantissa shifted to 62 or 63 bits (31 exact bits).
-Real real_sqrt(Real a) {
-  if (a.mant == 0) return a;
-  const bool odd = (a.exp2 & 1) != 0;
-  const std::uint64_t x = a.mant << (odd ? 31 : 30);  // x 2^(exp2 - 31 or - 30), an even power
-  std::uint64_t root = 0;
-  for (std::uint64_t bit = std::uint64_t{1} << 31; bit != 0; bit >>= 1) {
-    const std::uint64_t trial = root | bit;
-    if (trial * trial <= x) root = trial;
-  }
-  return normalised(root, (a.exp2 - (odd ? 31 : 30)) / 2);
-}
-
 // a < b, for a, b > 0 normalised.
 bool less(Real a, Real b) {
   if (is_zero(a)) return !is_zero(b);
@@ -272,23 +259,6 @@ HDDSERVO_PART void derive_nn_estimates(const ParamSet& set, control::AdaptiveNnC
   check.require<ParamId::nn_sigma_m>(to_wide_gain(mass_leak, 0, nn.mass_leak));
 }
 
-// The regressors of (15) and (16) in their updates limited to sqrt(k / (N T k_x)), N =
-// control::kNnAdaptationSamples: there the gradient step's rate T k_x |regressor|^2 / k is 1/N
-// per sample (docs/control.md). No limit for a zero gain or one beyond the Q32 range.
-HDDSERVO_PART void derive_nn_regressor_limits(const ParamSet& set, control::AdaptiveNnConfig& nn) {
-  constexpr Real kSamples = normalised(static_cast<std::uint64_t>(control::kNnAdaptationSamples), 0);
-  const Real k = param_real<ParamId::nn_k>(set);
-  const Real NT = kSamples * kSamplePeriod_s;
-  const Real k_sigma = param_real<ParamId::nn_k_sigma>(set), k_m = param_real<ParamId::nn_k_m>(set);
-  std::int64_t raw = 0;
-  nn.sigma_regressor_max = control::Velocity_um_s::from_raw(fixed::kInt32Max);
-  if (!is_zero(k_sigma) && to_integer(real_sqrt(k * reciprocal(NT * k_sigma)), 14, fixed::kInt32Max, raw))
-    nn.sigma_regressor_max = control::Velocity_um_s::from_raw(static_cast<std::int32_t>(raw));
-  nn.mass_regressor_max = control::Accel_um_s2::from_raw(fixed::kInt32Max);
-  if (!is_zero(k_m) && to_integer(real_sqrt(k * reciprocal(NT * k_m)), 2, fixed::kInt32Max, raw))
-    nn.mass_regressor_max = control::Accel_um_s2::from_raw(static_cast<std::int32_t>(raw));
-}
-
 HDDSERVO_PART void derive_nn(const ParamSet& set, control::AdaptiveNnConfig& nn, Checker& check) {
   const Real T = kSamplePeriod_s;
   nn.lambda = control::Rate_per_s::from_raw(set.get<ParamId::nn_lambda>());
@@ -422,7 +392,6 @@ params::SetCheck derive_loop_config(const params::ParamSet& set, LoopConfig& out
   out.nn.u_max = u_max;
   out.nn.estimate_max = control::VoltsWide::from_raw(std::int64_t{u_max.raw} << 32);  // Q27 -> Q59
   derive_nn_estimates(set, out.nn, check);
-  derive_nn_regressor_limits(set, out.nn);
   derive_nn(set, out.nn, check);
   derive_nn_learning(set, out.nn, check);
   derive_pid(set, out.pid, check);

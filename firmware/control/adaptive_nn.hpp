@@ -45,10 +45,6 @@
 
 namespace hddservo::control {
 
-// The regressors of (15) and (16) enter their updates limited to where the gradient step's rate
-// T k_x |regressor|^2 / k is 1/kNnAdaptationSamples per sample (docs/control.md, session 8).
-inline constexpr std::int64_t kNnAdaptationSamples = 100;
-
 struct AdaptiveNnConfig {
   Rate_per_s lambda{};
   Gain_V_s_per_um k{};
@@ -71,13 +67,9 @@ struct AdaptiveNnConfig {
   fixed::Gain<Velocity_um_s, Unit> inv_theta_gate;                          // |dx_r| -> |dx_r| / Phi_theta
   fixed::Gain<Velocity_um_s, VoltsWide> theta_gain;                         // rho r -> theta^: T k_theta
   Velocity_um_s seek_velocity = Velocity_um_s::from_raw(fixed::kInt32Max);  // V_seek: lambda e's bound (seek mode)
-  // The regressors v of (15) and ddx_r of (16) are limited to these in the updates (derived from
-  // k, k_sigma, k_m at the commit: kNnAdaptationSamples).
-  Velocity_um_s sigma_regressor_max = Velocity_um_s::from_raw(fixed::kInt32Max);
-  Accel_um_s2 mass_regressor_max = Accel_um_s2::from_raw(fixed::kInt32Max);
-  bool theta_per_direction = false;  // nn_theta_dirs
-  VoltsWide estimate_max{};          // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
-  Volts u_max{};                     // DAC range
+  bool theta_per_direction = false;                                         // nn_theta_dirs
+  VoltsWide estimate_max{};  // u_max in Q59: the bound of c^ and theta^ (and phi^ when nn_phi_max = 0)
+  Volts u_max{};             // DAC range
   RbfConfig rbf;
 };
 
@@ -188,10 +180,8 @@ class AdaptiveNnController {
       using fixed::add_sat_fast;
       using fixed::apply;
       using fixed::sub_sat_fast;
-      // The regressors of (15) and (16) limited to where the gradient step's rate is 1 / 100 per
-      // sample (kNnAdaptationSamples): a large tracking error cannot make it outrun the loop.
-      const auto v_r = fixed::clamp(in.v, -c.sigma_regressor_max, c.sigma_regressor_max) * r;
-      const auto a_r = fixed::clamp(ddx_r, -c.mass_regressor_max, c.mass_regressor_max) * r;
+      const auto v_r = in.v * r;
+      const auto a_r = ddx_r * r;
       auto& est = est_;
       // sigma^ and m^ are held far from the target (|lambda e| > V_seek / 2): in seek mode ddx_r
       // = ddx_d, so the acceleration's share of their gradient is missing and the braking's alone,

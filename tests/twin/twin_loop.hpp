@@ -12,7 +12,6 @@
 #include <utility>
 
 #include "app/loop_config.hpp"
-#include "control/adaptive_nn.hpp"
 #include "control/reference.hpp"
 #include "control/signals.hpp"
 #include "params/param_table.hpp"
@@ -170,15 +169,8 @@ class TwinLoop {
     const double k_sigma = param<ParamId::nn_k_sigma>(p_), k_m = param<ParamId::nn_k_m>(p_);
     const double k_phi = param<ParamId::nn_k_phi>(p_), gamma = param<ParamId::nn_gamma>(p_);
     if (std::abs(lambda * e) <= v_seek / 2) {  // sigma^ and m^ held far from the target (docs/control.md)
-      // The regressors limited to where the gradient step's rate T k_x |regressor|^2 / k is 1/N.
-      const double N = static_cast<double>(control::kNnAdaptationSamples), k = param<ParamId::nn_k>(p_);
-      const double v_reg_max = k_sigma > 0 ? std::sqrt(k / (N * T * k_sigma)) : std::numeric_limits<double>::infinity();
-      const double a_reg_max = k_m > 0 ? std::sqrt(k / (N * T * k_m)) : std::numeric_limits<double>::infinity();
-      est_.sigma_hat -=
-          T * k_sigma *
-          (std::clamp(s.v_um_s, -v_reg_max, v_reg_max) * r + param<ParamId::nn_sigma_sigma>(p_) * est_.sigma_hat);
-      est_.m_hat -=
-          T * k_m * (std::clamp(ddx_r, -a_reg_max, a_reg_max) * r + param<ParamId::nn_sigma_m>(p_) * est_.m_hat);
+      est_.sigma_hat -= T * k_sigma * (s.v_um_s * r + param<ParamId::nn_sigma_sigma>(p_) * est_.sigma_hat);
+      est_.m_hat -= T * k_m * (ddx_r * r + param<ParamId::nn_sigma_m>(p_) * est_.m_hat);
     }
     est_.phi_hat += T * k_phi * (abs_r - param<ParamId::nn_sigma_phi>(p_) * est_.phi_hat);
     // Projection onto [0, phi_max] (docs/control.md: departure from eq. 17); 0 means the DAC range.
