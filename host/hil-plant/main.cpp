@@ -111,8 +111,11 @@ int main(int argc, char** argv) {
   Bus bus(*socket, bus_name, log.get());
   loop::DriveSide drive(plant_params, !no_delay);
   hil::PlantNode<Bus> plant(bus, drive, static_cast<std::uint8_t>(node), faults);
+  // The trajectory is kept only for --out: a long run without it (a test's pace set by the host)
+  // needs no memory per sample.
   std::vector<loop::PlantSample> rows;
-  rows.reserve(samples);
+  if (!out_path.empty()) rows.reserve(samples);
+  std::size_t served = 0;
   hal::socketcan::LatencyHistogram latency;
   hal::socketcan::PeriodicTimer timer;
 
@@ -179,7 +182,9 @@ int main(int argc, char** argv) {
         break;
       }
     }
-    rows.push_back(plant.advance());
+    const loop::PlantSample row = plant.advance();
+    ++served;
+    if (!out_path.empty()) rows.push_back(row);
   }
   // Late frames of the last periods (and FAULT reports) are still counted.
   hal::CanFrame f;
@@ -193,8 +198,8 @@ int main(int argc, char** argv) {
              "hil-plant: COMMAND latency p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} missing/late, {} stale, {} "
              "malformed, "
              "{} FAULT reports, {} safe-zero commands\n",
-             rows.size(), wall, static_cast<double>(rows.size()) / wall, static_cast<double>(rows.size()) * 1e-4 / wall,
-             rows.empty() ? 0.0 : 1e6 * cpu / static_cast<double>(rows.size()), 1e-3 * static_cast<double>(l.p50_ns),
+             served, wall, static_cast<double>(served) / wall, static_cast<double>(served) * 1e-4 / wall,
+             served == 0 ? 0.0 : 1e6 * cpu / static_cast<double>(served), 1e-3 * static_cast<double>(l.p50_ns),
              1e-3 * static_cast<double>(l.p99_ns), 1e-3 * static_cast<double>(l.max_ns), c.missing_commands,
              c.stale_commands, c.malformed, c.faults_reported, c.safe_zero_commands);
   if (realtime)

@@ -27,12 +27,34 @@ using protocol::Signal;
     throw Refused("frf: refused: the drive is locked (servoctl unlock first); nothing applied");
   if (what.find("inject_kind") != std::string::npos &&
       what.find(std::string(params::to_string(params::ParamStatus::wrong_state))) != std::string::npos)
-    throw Refused("frf: refused: the drive has a latched fault (clear it first); nothing applied");
+    throw Refused(
+        "frf: refused: the drive has a latched fault (its HEARTBEAT names it; no command clears it over CAN: restart "
+        "the drive); nothing applied");
   if (what.find("inject_kind") != std::string::npos)
     throw Refused("frf: refused: the drive's controller is off (servoctl mode start pid|nn first); nothing applied");
   if (what.find("inject_amplitude") != std::string::npos)
     throw Refused(fmt::format("frf: refused: the amplitude is above half the drive's DAC range ({})", what));
   throw;
+}
+
+// Refusals before anything is sent that changes the drive: a locked drive, the controller off, a
+// moving reference (the error would carry the reference's response, not only the injection's).
+// A latched fault is the drive's own refusal of the first commit (explain()).
+void preflight(Drive& drive) {
+  const auto state = drive.ask({ParamCommand::state, 0, protocol::kStateGeneral, 0, 0});
+  if (state.status == params::ParamStatus::ok && (state.arg & protocol::kStateWriteLock) &&
+      !(state.arg & protocol::kStateUnlocked))
+    throw Refused("frf: refused: the drive is locked (servoctl unlock --key-file KEY first); nothing applied");
+  const auto read = [&](const char* name) {
+    const auto& p = drive.find(name);
+    return static_cast<std::int32_t>(Drive::ok(drive.ask({ParamCommand::read, 0, p.id, 0, 0}), "frf: read").data);
+  };
+  if (read("controller") == 0)
+    throw Refused("frf: refused: the drive's controller is off (servoctl mode start pid|nn first); nothing applied");
+  if (read("ref_type") != 0)
+    throw Refused(
+        "frf: refused: the drive's reference is not constant (ref_type): the error would carry the reference's "
+        "response (servoctl mode reference constant first); nothing applied");
 }
 
 }  // namespace
@@ -64,6 +86,7 @@ bool FrfCommand::run(Drive& drive, const std::string& bus, std::uint8_t node, st
   if (!frf->parsed()) return false;
   if (fmax_Hz < fmin_Hz)
     throw std::invalid_argument(fmt::format("--fmax-hz {} is below --fmin-hz {}", fmax_Hz, fmin_Hz));
+  preflight(drive);
   TelemetryLink link(bus, node, timeout);
   const std::uint16_t mask = static_cast<std::uint16_t>(
       (1u << static_cast<int>(Signal::e)) | (1u << static_cast<int>(Signal::u)) | (1u << static_cast<int>(Signal::d)));

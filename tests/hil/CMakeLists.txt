@@ -79,3 +79,13 @@ add_test(NAME vm_hil_gain_change
           $<TARGET_FILE:dbc_check> ${PROJECT_SOURCE_DIR}/firmware/protocol/hddservo.dbc)
 set_tests_properties(vm_hil_gain_change PROPERTIES
   LABELS "vm;hil" TIMEOUT 480 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
+# servoctl frf over vcan (issue 12): refused on a locked drive, a moving reference and a latched
+# fault; a stepped sine of 10 points 20 Hz-3 kHz whose L, S, P and printed margins agree with the
+# analytic loop (frf_check, host side).
+add_executable(frf_check frf_check.cpp)
+target_link_libraries(frf_check PRIVATE hddservo_loop)
+add_test(NAME vm_servoctl_frf
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm_frf.sh ${VCAN_VM} $<TARGET_FILE:servo-fw> $<TARGET_FILE:hil-plant>
+          $<TARGET_FILE:servoctl> ${PROJECT_SOURCE_DIR}/sim/presets/hdd.toml $<TARGET_FILE:frf_check>)
+set_tests_properties(vm_servoctl_frf PROPERTIES
+  LABELS "vm;hil" TIMEOUT 960 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
