@@ -370,6 +370,15 @@ HDDSERVO_PART void derive_injection(const ParamSet& set, control::Volts u_max, L
   c.samples = static_cast<std::uint32_t>(
       fixed::shift_right_round(std::int64_t{set.get<ParamId::inject_duration>()} * control::kSampleRate_Hz, 16));
   c.prbs_hold = static_cast<std::uint16_t>(set.get<ParamId::inject_prbs_hold>());
+  c.chirp_step0 = injection_phase_step(set.get<ParamId::inject_chirp_f0>());
+  c.chirp_period = static_cast<std::uint32_t>(set.get<ParamId::inject_chirp_period>());
+  // Both steps are below 2^31 (f < 5 kHz): the difference fits 32 bits; rounded to nearest.
+  {
+    const std::int32_t span = static_cast<std::int32_t>(injection_phase_step(set.get<ParamId::inject_chirp_f1>())) -
+                              static_cast<std::int32_t>(c.chirp_step0);
+    const auto n = static_cast<std::int32_t>(c.chirp_period);
+    c.chirp_rate = (span >= 0 ? span + n / 2 : span - n / 2) / n;
+  }
   if (out.inject_kind == InjectionKind::off) return;
   check.require<ParamId::inject_kind>(out.mode != ControllerMode::off);
   check.require<ParamId::inject_amplitude>(c.amplitude.raw <= u_max.raw / 2);

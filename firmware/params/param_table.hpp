@@ -71,11 +71,14 @@ enum class ParamId : std::uint16_t {
   ff_signal = 83,
   dob_cutoff = 84,
   // Loop measurement (docs/frf.md): a test signal added to the command u
-  inject_kind = 90,  // 0 off, 1 sine, 2 PRBS
+  inject_kind = 90,  // 0 off, 1 sine, 2 PRBS, 3 chirp
   inject_amplitude = 91,
   inject_freq = 92,
   inject_duration = 93,
   inject_prbs_hold = 94,
+  inject_chirp_f0 = 95,
+  inject_chirp_f1 = 96,
+  inject_chirp_period = 97,
 };
 
 enum ParamFlags : std::uint8_t {
@@ -205,15 +208,21 @@ inline constexpr auto kParamTable = std::to_array<ParamInfo>({
     detail::quantity(ParamId::dob_cutoff, "dob_cutoff", "Hz", 16, 10_dec, 2000_dec, 150_dec,
                      "pid_dob: corner of the first-order Q filter of the disturbance observer"),
     // Loop measurement
-    detail::choice(ParamId::inject_kind, "inject_kind", 0, 2, 0,
-                   "test signal d added to the command, u = c + d (docs/frf.md): 0 off, 1 sine, 2 PRBS; each COMMIT "
-                   "with it on starts a run"),
+    detail::choice(ParamId::inject_kind, "inject_kind", 0, 3, 0,
+                   "test signal d added to the command, u = c + d (docs/frf.md): 0 off, 1 sine, 2 PRBS, 3 chirp; "
+                   "each COMMIT with it on starts a run"),
     detail::quantity(ParamId::inject_amplitude, "inject_amplitude", "V", 27, 0_dec, 2.5_dec, 0.05_dec,
                      "amplitude of d: the sine's peak, the PRBS level (at most half the DAC range)"),
     detail::quantity(ParamId::inject_freq, "inject_freq", "Hz", 16, 1_dec, 4999_dec, 100_dec, "frequency of the sine"),
     detail::quantity(ParamId::inject_duration, "inject_duration", "s", 16, 0_dec, 600_dec, 0_dec,
                      "length of a run (0: until a commit without injection)"),
     detail::choice(ParamId::inject_prbs_hold, "inject_prbs_hold", 1, 1000, 1, "samples per PRBS bit"),
+    detail::quantity(ParamId::inject_chirp_f0, "inject_chirp_f0", "Hz", 16, 1_dec, 4999_dec, 20_dec,
+                     "the chirp's frequency at the start of each period"),
+    detail::quantity(ParamId::inject_chirp_f1, "inject_chirp_f1", "Hz", 16, 1_dec, 4999_dec, 3000_dec,
+                     "the chirp's frequency at the end of each period (linear in time from f0)"),
+    detail::choice(ParamId::inject_chirp_period, "inject_chirp_period", 64, 65535, 4096,
+                   "samples per chirp period: the chirp restarts at f0, phase 0, every period (a periodic excitation)"),
 });
 
 inline constexpr std::size_t kParamCount = kParamTable.size();

@@ -44,6 +44,7 @@ struct ClosedLoopOptions {
   std::vector<double> inject_amplitudes_V;
   double knee_Hz = 670, amplitude_max_V = 2.0, fmin_Hz = 20, fmax_Hz = 3000, settle_s = 0.05, measure_s = 0.2;
   int points = 30, refine = 4;
+  int chirp_period = 4096, chirp_periods = 16;
   bool no_friction = false, freeze_adaptation = false;
 };
 
@@ -55,8 +56,8 @@ std::string margins_text(double fc, double pm, double gm, double gm_f, double ms
 
 int run_injection(const ClosedLoopOptions& o, hddservo::sim::PlantParams plant, const hddservo::params::ParamSet& set) {
   using namespace hddservo;
-  if (o.inject != "sine")
-    throw std::invalid_argument(fmt::format("--inject: '{}' is not measured in-process yet (sine)", o.inject));
+  if (o.inject != "sine" && o.inject != "chirp")
+    throw std::invalid_argument(fmt::format("--inject: '{}' is not measured in-process (sine, chirp)", o.inject));
   if (o.fmax_Hz < o.fmin_Hz)
     throw std::invalid_argument(fmt::format("--fmax-hz {} is below --fmin-hz {}", o.fmax_Hz, o.fmin_Hz));
   if (o.no_friction) plant.friction.enabled = false;
@@ -76,17 +77,22 @@ int run_injection(const ClosedLoopOptions& o, hddservo::sim::PlantParams plant, 
     io.adaptation = !o.freeze_adaptation;
     loop::SimulatedFrf rig(plant, set, io);
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<loop::FrfPoint> pts = loop::stepped_sine(
-        loop::log_frequencies(o.fmin_Hz, o.fmax_Hz, o.points), [&](double f) { return rig.measure(f); }, o.refine,
-        [](const loop::FrfPoint& p) {
-          fmt::print("  {:8.2f} Hz  |L| {:7.2f} dB {:8.2f} deg  |S| {:7.2f} dB  |P| {:7.2f} dB  coherence {:.4f}\n",
-                     p.f_Hz, 20 * std::log10(std::abs(p.L)), std::arg(p.L) * 180 / std::numbers::pi,
-                     20 * std::log10(std::abs(p.S)), 20 * std::log10(std::abs(p.P)), p.coherence());
-        });
+    const std::vector<loop::FrfPoint> pts =
+        o.inject == "chirp"
+            ? rig.measure_chirp(o.fmin_Hz, o.fmax_Hz, o.chirp_period, o.chirp_periods)
+            : loop::stepped_sine(
+                  loop::log_frequencies(o.fmin_Hz, o.fmax_Hz, o.points), [&](double f) { return rig.measure(f); },
+                  o.refine,
+                  [](const loop::FrfPoint& p) {
+                    fmt::print(
+                        "  {:8.2f} Hz  |L| {:7.2f} dB {:8.2f} deg  |S| {:7.2f} dB  |P| {:7.2f} dB  coherence {:.4f}\n",
+                        p.f_Hz, 20 * std::log10(std::abs(p.L)), std::arg(p.L) * 180 / std::numbers::pi,
+                        20 * std::log10(std::abs(p.S)), 20 * std::log10(std::abs(p.P)), p.coherence());
+                  });
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const loop::FrfMargins mm = loop::frf_margins(pts);
-    fmt::print("closed-loop --inject sine: {} points, {:.2f} s simulated in {:.2f} s wall; {} loop on {}{}, d {} V\n",
-               pts.size(), rig.samples_run() * 1e-4, wall_s, o.controller, plant.name, friction, amplitude);
+    fmt::print("closed-loop --inject {}: {} points, {:.2f} s simulated in {:.2f} s wall; {} loop on {}{}, d {} V\n",
+               o.inject, pts.size(), rig.samples_run() * 1e-4, wall_s, o.controller, plant.name, friction, amplitude);
     fmt::print("  measured: {}\n", margins_text(mm.crossover_Hz, mm.phase_margin_deg, mm.gain_margin_dB,
                                                 mm.gain_margin_Hz, mm.peak_sensitivity, mm.peak_sensitivity_Hz));
     csv +=
@@ -197,8 +203,9 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
   sub->add_option("--plant-out", options->plant_out, "plant view of every sample (CSV, exact: hashes compare runs)")
       ->check(output_file());
   sub->add_flag("--no-delay", options->no_delay, "no one-sample computational delay");
-  sub->add_option("--inject", options->inject, "loop measurement instead of the scenario (docs/frf.md): sine")
-      ->check(CLI::IsMember({"sine"}));
+  sub->add_option("--inject", options->inject,
+                  "loop measurement instead of the scenario (docs/frf.md): sine (stepped) or chirp (periodic)")
+      ->check(CLI::IsMember({"sine", "chirp"}));
   sub->add_option("--inject-amplitude-v", options->inject_amplitudes_V,
                   "--inject: amplitude of d up to the knee (default 0.1; several, comma-separated: one sweep each)")
       ->delimiter(',')
@@ -217,6 +224,11 @@ void add_closed_loop_command(CLI::App& app, Action& action) {
       ->check(in_range(0, 60, "s"));
   sub->add_option("--measure-s", options->measure_s, "--inject: analysed window per frequency")
       ->check(in_range(1e-3, 60, "s"));
+  sub->add_option("--chirp-period-samples", options->chirp_period,
+                  "--inject chirp: samples per period of the sweep fmin -> fmax (DFT bins 1 / (period T))")
+      ->check(in_range(64, 65535));
+  sub->add_option("--chirp-periods", options->chirp_periods, "--inject chirp: periods averaged (after one settling)")
+      ->check(in_range(1, 1000));
   sub->add_flag("--no-friction", options->no_friction, "--inject: the LuGre friction off");
   sub->add_flag("--freeze-adaptation", options->freeze_adaptation,
                 "--inject: the NN law's estimates held at zero (its linear part: the analytic model's)");

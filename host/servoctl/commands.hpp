@@ -13,8 +13,11 @@
 #include <vector>
 
 #include "drive.hpp"
+#include "loop/loop_frf.hpp"
 
 namespace servoctl {
+
+class TelemetryLink;
 
 // unlock --key-file F [--device-id N] | lock | status (security_commands.cpp)
 struct SecurityCommands {
@@ -67,9 +70,16 @@ struct FrfCommand {
   double amplitude_V = 0.1, knee_Hz = 670, amplitude_max_V = 2.0;
   double fmin_Hz = 20, fmax_Hz = 3000, settle_s = 0.05, measure_s = 0.2, wait_s = 30;
   int points = 20, refine = 3;
+  // --method chirp: the firmware's periodic chirp fmin -> fmax, `period` samples, averaged over
+  // `periods` periods from as many captures as needed (the first one settles)
+  std::string method = "sine";
+  int period = 4096, periods = 4;
+  double chirp_amplitude_V = 1.0;
   void add(CLI::App& app);
   // Needs the telemetry link too (bus, node): run() opens it.
   bool run(Drive& drive, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout);
+  std::vector<hddservo::loop::FrfPoint> chirp(Drive& drive, TelemetryLink& link, std::uint16_t mask,
+                                              std::uint32_t capacity);
 };
 
 }  // namespace servoctl

@@ -80,12 +80,95 @@ void FrfCommand::add(CLI::App& app) {
   frf->add_option("--measure-s", measure_s, "analysed window (at least 8 periods; the capture buffer limits it)")
       ->check(in_range(1e-3, 10, "s"));
   frf->add_option("--wait-s", wait_s, "how long one capture may take")->check(in_range(0.1, 3600, "s"));
+  frf->add_option("--method", method,
+                  "sine: stepped sine, a capture per frequency; chirp: the drive's periodic chirp fmin -> fmax, "
+                  "H1 per DFT bin averaged over --periods")
+      ->check(CLI::IsMember({"sine", "chirp"}));
+  frf->add_option("--period-samples", period, "chirp: samples per period (the DFT's length: bins 1 / (period T))")
+      ->check(in_range(64, 65535));
+  frf->add_option("--periods", periods, "chirp: periods averaged (coherence needs 2 or more)")
+      ->check(in_range(1, 1000));
+  frf->add_option("--chirp-amplitude-v", chirp_amplitude_V, "chirp: amplitude of d (constant over the sweep)")
+      ->check(in_range(1e-6, 2.5, "V"));
+}
+
+namespace {
+
+// The series of a capture of e, u, d (slots in signal-id order), from sample `first` on.
+void append_capture(const CaptureResult& got, std::uint32_t first, std::uint32_t samples, std::vector<double>& d,
+                    std::vector<double>& u, std::vector<double>& e) {
+  for (std::uint32_t i = first; i < samples; ++i) {
+    e.push_back(std::ldexp(got.data->raw(i, 0), -24));
+    u.push_back(std::ldexp(got.data->raw(i, 1), -27));
+    d.push_back(std::ldexp(got.data->raw(i, 2), -27));
+  }
+}
+
+// True when the last 20 samples of d are all zero: the drive stopped the injection.
+bool injection_stopped(const std::vector<double>& d) {
+  const std::size_t n = std::min<std::size_t>(d.size(), 20);
+  std::size_t zeros = 0;
+  for (std::size_t i = d.size() - n; i < d.size(); ++i) zeros += d[i] == 0;
+  return zeros == n;
+}
+
+}  // namespace
+
+std::vector<loop::FrfPoint> FrfCommand::chirp(Drive& drive, TelemetryLink& link, std::uint16_t mask,
+                                              std::uint32_t capacity) {
+  // The loop's settling after the commit (the chirp is periodic: no whole periods of f0 needed).
+  const int settle = std::max(1, static_cast<int>(std::lround(settle_s * 1e4)));
+  if (static_cast<std::uint32_t>(period) > capacity || static_cast<std::uint32_t>(settle + period) > capacity)
+    throw Refused(fmt::format(
+        "frf: a chirp period of {} samples after {} samples of settling does not fit the drive's capture buffer ({} "
+        "samples of e, u, d): lower --period-samples",
+        period, settle, capacity));
+  try {
+    stage_and_commit(drive,
+                     {{"inject_kind", 3},
+                      {"inject_chirp_f0", fmin_Hz},
+                      {"inject_chirp_f1", fmax_Hz},
+                      {"inject_chirp_period", period},
+                      {"inject_amplitude", chirp_amplitude_V}},
+                     "frf");
+  } catch (const Refused& r) {
+    explain(r);
+  }
+  std::vector<double> d, u, e;
+  int got_periods = 0, captures = 0;
+  while (got_periods < periods) {
+    const std::uint32_t skip = captures == 0 ? static_cast<std::uint32_t>(settle) : 0;
+    const std::uint32_t fit = (capacity - skip) / static_cast<std::uint32_t>(period);
+    const auto take = std::min<std::uint32_t>(fit, static_cast<std::uint32_t>(periods - got_periods));
+    CaptureRequest request;
+    request.mask = mask;
+    request.samples = static_cast<std::uint16_t>(skip + take * static_cast<std::uint32_t>(period));
+    request.wait_s = wait_s;
+    request.signals = "e,u,d";
+    const CaptureResult got = capture_signals(link, request, "frf", false);
+    if (got.missing) throw NoAnswer(fmt::format("frf: chirp: {} sample(s) of the capture lost", got.missing));
+    append_capture(got, skip, request.samples, d, u, e);
+    if (injection_stopped(d))
+      throw Refused(fmt::format(
+          "frf: chirp: the drive stopped the injection (saturation at {:.3g} V, a fault or the safe state): lower "
+          "--chirp-amplitude-v",
+          chirp_amplitude_V));
+    ++captures;
+    got_periods += static_cast<int>(take);
+    fmt::print(stderr, "servoctl frf: chirp capture {}: {}/{} periods of {} samples\n", captures, got_periods, periods,
+               period);
+  }
+  return loop::analyse_periodic(d, u, e, period, fmin_Hz, fmax_Hz);
 }
 
 bool FrfCommand::run(Drive& drive, const std::string& bus, std::uint8_t node, std::chrono::milliseconds timeout) {
   if (!frf->parsed()) return false;
   if (fmax_Hz < fmin_Hz)
     throw std::invalid_argument(fmt::format("--fmax-hz {} is below --fmin-hz {}", fmax_Hz, fmin_Hz));
+  if (method == "chirp" && 1e4 / period > fmax_Hz - fmin_Hz)
+    throw std::invalid_argument(
+        fmt::format("--period-samples {}: its DFT bins ({:.4g} Hz) are wider than the chirp's band {}..{} Hz", period,
+                    1e4 / period, fmin_Hz, fmax_Hz));
   preflight(drive);
   TelemetryLink link(bus, node, timeout);
   const std::uint16_t mask = static_cast<std::uint16_t>(
@@ -122,15 +205,8 @@ bool FrfCommand::run(Drive& drive, const std::string& bus, std::uint8_t node, st
     const CaptureResult got = capture_signals(link, request, "frf", false);
     if (got.missing) throw NoAnswer(fmt::format("frf: {:.4g} Hz: {} sample(s) of the capture lost", f, got.missing));
     std::vector<double> d, u, e;
-    // Slots in signal-id order: e, u, d.
-    for (std::uint32_t i = static_cast<std::uint32_t>(settle); i < request.samples; ++i) {
-      e.push_back(std::ldexp(got.data->raw(i, 0), -24));
-      u.push_back(std::ldexp(got.data->raw(i, 1), -27));
-      d.push_back(std::ldexp(got.data->raw(i, 2), -27));
-    }
-    std::size_t zeros = 0;
-    for (std::size_t i = d.size() - std::min<std::size_t>(d.size(), 20); i < d.size(); ++i) zeros += d[i] == 0;
-    if (zeros == std::min<std::size_t>(d.size(), 20))
+    append_capture(got, static_cast<std::uint32_t>(settle), request.samples, d, u, e);
+    if (injection_stopped(d))
       throw Refused(
           fmt::format("frf: {:.4g} Hz: the drive stopped the injection (saturation at {:.3g} V, a fault or "
                       "the safe state): lower --amplitude-v / --max-v",
@@ -146,16 +222,26 @@ bool FrfCommand::run(Drive& drive, const std::string& bus, std::uint8_t node, st
     one.samples = 1;
     one.signals = "e,u,d";
     capacity = capture_signals(link, one, "frf", false).capacity;
-    fmt::print(stderr,
-               "servoctl frf: stepped sine {:.4g}..{:.4g} Hz, {} points (+ refinement), capture of e,u,d: {} samples\n",
-               fmin_Hz, fmax_Hz, points, capacity);
-    pts = loop::stepped_sine(
-        loop::log_frequencies(fmin_Hz, fmax_Hz, points), measure, refine, [&](const loop::FrfPoint& p) {
-          fmt::print(stderr,
-                     "servoctl frf: {}/{}{} {:8.2f} Hz  |L| {:7.2f} dB {:8.2f} deg  |S| {:6.2f} dB  coherence {:.3f}\n",
-                     done, planned, done > planned ? " (refining)" : "", p.f_Hz, 20 * std::log10(std::abs(p.L)),
-                     std::arg(p.L) * 180 / std::numbers::pi, 20 * std::log10(std::abs(p.S)), p.coherence());
-        });
+    if (method == "chirp") {
+      fmt::print(stderr,
+                 "servoctl frf: chirp {:.4g} -> {:.4g} Hz, {} V, period {} samples ({:.4g} Hz bins), {} periods, "
+                 "capture of e,u,d: {} samples\n",
+                 fmin_Hz, fmax_Hz, chirp_amplitude_V, period, 1e4 / period, periods, capacity);
+      pts = chirp(drive, link, mask, capacity);
+    } else {
+      fmt::print(
+          stderr,
+          "servoctl frf: stepped sine {:.4g}..{:.4g} Hz, {} points (+ refinement), capture of e,u,d: {} samples\n",
+          fmin_Hz, fmax_Hz, points, capacity);
+      pts = loop::stepped_sine(
+          loop::log_frequencies(fmin_Hz, fmax_Hz, points), measure, refine, [&](const loop::FrfPoint& p) {
+            fmt::print(
+                stderr,
+                "servoctl frf: {}/{}{} {:8.2f} Hz  |L| {:7.2f} dB {:8.2f} deg  |S| {:6.2f} dB  coherence {:.3f}\n",
+                done, planned, done > planned ? " (refining)" : "", p.f_Hz, 20 * std::log10(std::abs(p.L)),
+                std::arg(p.L) * 180 / std::numbers::pi, 20 * std::log10(std::abs(p.S)), p.coherence());
+          });
+    }
   } catch (...) {
     try {
       stage_and_commit(drive, {{"inject_kind", 0}}, "frf (injection off)");
@@ -170,8 +256,12 @@ bool FrfCommand::run(Drive& drive, const std::string& bus, std::uint8_t node, st
       "{:.3f} ({:.2f} dB) at {:.1f} Hz\n",
       pts.size(), m.crossover_Hz, m.phase_margin_deg, m.gain_margin_dB, m.gain_margin_Hz, m.peak_sensitivity,
       20 * std::log10(m.peak_sensitivity), m.peak_sensitivity_Hz);
-  const std::string title = fmt::format("servoctl frf, node {}: stepped sine, d = {} V (x (f/{} Hz)^2 above, <= {} V)",
-                                        node, amplitude_V, knee_Hz, amplitude_max_V);
+  const std::string title =
+      method == "chirp"
+          ? fmt::format("servoctl frf, node {}: chirp {} -> {} Hz, d = {} V, period {} samples, {} periods", node,
+                        fmin_Hz, fmax_Hz, chirp_amplitude_V, period, periods)
+          : fmt::format("servoctl frf, node {}: stepped sine, d = {} V (x (f/{} Hz)^2 above, <= {} V)", node,
+                        amplitude_V, knee_Hz, amplitude_max_V);
   hostlib::write_file_atomically(out, loop::frf_csv(pts, title));
   fmt::print("frf: {} written\n", out);
   if (!png.empty()) {

@@ -80,7 +80,7 @@ add_test(NAME vm_hil_gain_change
 set_tests_properties(vm_hil_gain_change PROPERTIES
   LABELS "vm;hil" TIMEOUT 480 FIXTURES_REQUIRED vcan_vm RESOURCE_LOCK hddservo_vm)
 # servoctl frf over vcan (issue 12): refused on a locked drive, a moving reference and a latched
-# fault; a stepped sine of 10 points 20 Hz-3 kHz whose L, S, P and printed margins agree with the
+# fault; a stepped sine of 10 points 20 Hz-3 kHz and a chirp (4 periods) whose L, S, P and printed margins agree with the
 # analytic loop (frf_check, host side).
 add_executable(frf_check frf_check.cpp)
 target_link_libraries(frf_check PRIVATE hddservo_loop)

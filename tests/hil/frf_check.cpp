@@ -4,7 +4,7 @@
 // of tests/benchmark/test_loop_frf.cpp). Every point with coherence >= 0.9 must agree within
 // 0.5 dB and 3 deg in L, S and P; crossover, gain margin and peak |S| within 2 %, the phase
 // margin within 1 deg (issue 12). Optionally writes the Bode plot with the analytic curves.
-//   frf_check PLANT_TOML FRF_CSV SERVOCTL_STDOUT [--png PNG] [--min-points N]
+//   frf_check PLANT_TOML FRF_CSV SERVOCTL_STDOUT [--png PNG] [--min-points N] [--quiet] [--title T]
 // Exit 0 when everything agrees, 1 naming each disagreement, 2 on bad input.
 #include <cmath>
 #include <complex>
@@ -68,14 +68,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: frf_check PLANT_TOML FRF_CSV SERVOCTL_STDOUT [--png PNG] [--min-points N]\n");
     return 2;
   }
-  std::string png;
+  std::string png, title = "servoctl frf over vcan (VM): servo-fw + hil-plant, PID, friction off";
   int min_points = 8;
-  for (int i = 4; i + 1 < argc; i += 2) {
+  bool quiet = false;  // no line per point (a chirp's 1220 bins)
+  for (int i = 4; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--png") png = argv[i + 1];
-    else if (a == "--min-points") min_points = std::stoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "frf_check: unknown option %s\n", argv[i]);
+    if (a == "--quiet") {
+      quiet = true;
+    } else if ((a == "--png" || a == "--min-points") && i + 1 < argc) {
+      if (a == "--png")
+        png = argv[++i];
+      else
+        min_points = std::stoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "frf_check: unknown option or missing value: %s\n", argv[i]);
       return 2;
     }
   }
@@ -91,9 +97,10 @@ int main(int argc, char** argv) {
       if (line.rfind("frf: ", 0) == 0 && line.find("crossover") != std::string::npos) found = line;
     int n = 0;
     if (found.empty() ||
-        std::sscanf(found.c_str(),
-                    "frf: %d points; crossover %lf Hz, phase margin %lf deg, gain margin %lf dB at %lf Hz, peak |S| %lf",
-                    &n, &fc, &pm, &gm, &gm_f, &ms) != 6)
+        std::sscanf(
+            found.c_str(),
+            "frf: %d points; crossover %lf Hz, phase margin %lf deg, gain margin %lf dB at %lf Hz, peak |S| %lf", &n,
+            &fc, &pm, &gm, &gm_f, &ms) != 6)
       throw std::runtime_error(std::string(argv[3]) + ": no 'frf: N points; crossover ...' line");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "frf_check: %s\n", e.what());
@@ -120,9 +127,10 @@ int main(int argc, char** argv) {
   };
   for (const FrfPoint& p : pts) {
     const FrfPoint a = loop::model_point(model, p.f_Hz);
-    std::printf("  %8.2f Hz coherence %.4f  L %+6.3f dB %+6.2f deg  S %+6.3f dB %+6.2f deg  P %+6.3f dB %+6.2f deg\n",
-                p.f_Hz, p.coherence(), db_error(p.L, a.L), deg_error(p.L, a.L), db_error(p.S, a.S),
-                deg_error(p.S, a.S), db_error(p.P, a.P), deg_error(p.P, a.P));
+    if (!quiet)
+      std::printf("  %8.2f Hz coherence %.4f  L %+6.3f dB %+6.2f deg  S %+6.3f dB %+6.2f deg  P %+6.3f dB %+6.2f deg\n",
+                  p.f_Hz, p.coherence(), db_error(p.L, a.L), deg_error(p.L, a.L), db_error(p.S, a.S),
+                  deg_error(p.S, a.S), db_error(p.P, a.P), deg_error(p.P, a.P));
     if (p.coherence() < 0.9) continue;
     ++used;
     min_coherence = std::min(min_coherence, p.coherence());
@@ -141,18 +149,18 @@ int main(int argc, char** argv) {
                 tol);
     failures += ok ? 0 : 1;
   };
-  std::printf("%d of %zu points with coherence >= 0.9 (lowest %.4f); worst L, S, P deviation %.3f dB, %.2f deg\n",
-              used, pts.size(), min_coherence, worst_db, worst_deg);
+  std::printf("%d of %zu points with coherence >= 0.9 (lowest %.4f); worst L, S, P deviation %.3f dB, %.2f deg\n", used,
+              pts.size(), min_coherence, worst_db, worst_deg);
   near("crossover", fc, am.crossover_Hz, 0.02 * am.crossover_Hz, "Hz");
   near("phase margin", pm, am.phase_margin_deg, 1.0, "deg");
   near("gain margin", gm, am.gain_margin_dB, 0.02 * am.gain_margin_dB, "dB");
   near("peak |S|", ms, am.peak_sensitivity, 0.02 * am.peak_sensitivity, "");
   if (!png.empty()) {
     std::vector<FrfPoint> curve;
-    for (double f : loop::log_frequencies(pts.empty() ? 20 : pts.front().f_Hz, pts.empty() ? 3000 : pts.back().f_Hz,
-                                          400))
+    for (double f :
+         loop::log_frequencies(pts.empty() ? 20 : pts.front().f_Hz, pts.empty() ? 3000 : pts.back().f_Hz, 400))
       curve.push_back(loop::model_point(model, f));
-    loop::write_bode_png(png, "servoctl frf over vcan (VM): servo-fw + hil-plant, PID, friction off", pts, curve);
+    loop::write_bode_png(png, title, pts, curve);
     std::printf("%s written\n", png.c_str());
   }
   std::printf("%d failure(s)\n", failures);

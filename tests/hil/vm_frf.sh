@@ -30,5 +30,11 @@ if [ -n "$keep" ]; then
   png=$keep/frf_vm_bode.png
 fi
 [ -s "$tmp/vm/frf.csv" ] || { echo "vm_frf: no CSV came back (guest status $status)" >&2; exit 1; }
+echo "== stepped sine"
 "$check" "$tmp/plant.toml" "$tmp/vm/frf.csv" "$tmp/vm/frf_stdout.txt" ${png:+--png "$png"} --min-points "$points" || status=1
+# The chirp: 1220 bins of 2.44 Hz from 20 Hz to 3 kHz; nearly all of them coherent.
+echo "== chirp"
+"$check" "$tmp/plant.toml" "$tmp/vm/chirp.csv" "$tmp/vm/chirp_stdout.txt" ${keep:+--png "$keep/chirp_vm_bode.png"} \
+  --min-points 1100 --quiet --title "servoctl frf --method chirp over vcan (VM): 4 periods of 4096 samples, 1 V, PID, friction off" \
+  || status=1
 exit $status

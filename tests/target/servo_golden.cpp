@@ -1,6 +1,7 @@
 // Golden-vector image: the real ServoLoop on the emulated core.
 //
-//   semihosting command line: servo_golden.elf CONTROLLER SCENARIO ADC_IN.bin DAC_OUT.bin [DUMP_N | telemetry]
+//   semihosting command line: servo_golden.elf CONTROLLER SCENARIO ADC_IN.bin DAC_OUT.bin
+//                             [DUMP_N | telemetry | inject_sine | inject_prbs | inject_chirp]
 //
 // With DUMP_N, the first DUMP_N samples are also printed with servo_golden::dump_line() (the
 // host twin prints the same lines), to find where a mismatch starts.
@@ -101,8 +102,14 @@ int main() {
   }
   const int controller = to_int(a.word[1]);
   const bool with_telemetry = a.count == 6 && a.word[5] == "telemetry";
-  const int dump_n = a.count == 6 && !with_telemetry ? to_int(a.word[5]) : 0;
-  if (!servo_golden::configure(loop, controller, a.word[2])) {
+  // inject_sine / inject_prbs / inject_chirp: the step's cost with a generator on (the DAC file
+  // is then not the golden one).
+  int inject = 0;
+  if (a.count == 6 && a.word[5] == "inject_sine") inject = 1;
+  if (a.count == 6 && a.word[5] == "inject_prbs") inject = 2;
+  if (a.count == 6 && a.word[5] == "inject_chirp") inject = 3;
+  const int dump_n = a.count == 6 && !with_telemetry && inject == 0 ? to_int(a.word[5]) : 0;
+  if (!servo_golden::configure(loop, controller, a.word[2], inject)) {
     out.str("servo_golden: controller/scenario refused").nl();
     return 4;
   }

@@ -16,12 +16,15 @@ namespace servo_golden {
 
 // Stages the default parameter set with the scenario's reference and the controller
 // (0 off, 1 PID, 2 adaptive NN, 3 PID + feedforward, 4 PID + DOB); the first step() takes it. False if the set is refused.
-inline bool configure(hddservo::app::ServoLoop& loop, int controller, std::string_view scenario) {
+// inject_kind (0 off, 1 sine, 2 PRBS, 3 chirp; the table's defaults otherwise) measures the step
+// with the loop measurement's generator on (servo_golden.elf ... inject_chirp): not a golden run.
+inline bool configure(hddservo::app::ServoLoop& loop, int controller, std::string_view scenario, int inject_kind = 0) {
   const std::optional<hddservo::params::Scenario> s = hddservo::params::scenario_from_name(scenario);
   if (!s || controller < 0 || controller > 4) return false;
   auto set = hddservo::params::default_params();
   hddservo::params::apply_scenario(set, *s);
   set.set<hddservo::params::ParamId::controller>(controller);
+  set.set<hddservo::params::ParamId::inject_kind>(inject_kind);
   return loop.stage(set).ok();
 }
 

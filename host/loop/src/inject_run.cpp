@@ -91,6 +91,28 @@ FrfPoint SimulatedFrf::measure(double f_Hz) {
   return analyse_sine(d, u, e, f, 1e-4, options_.blocks);
 }
 
+std::vector<FrfPoint> SimulatedFrf::measure_chirp(double f0_Hz, double f1_Hz, int period, int periods, int settle) {
+  params::ParamSet set = set_;
+  set.set<ParamId::inject_kind>(static_cast<std::int32_t>(app::InjectionKind::chirp));
+  set.set<ParamId::inject_chirp_f0>(raw_of(params::kIndex<ParamId::inject_chirp_f0>, f0_Hz));
+  set.set<ParamId::inject_chirp_f1>(raw_of(params::kIndex<ParamId::inject_chirp_f1>, f1_Hz));
+  set.set<ParamId::inject_chirp_period>(raw_of(params::kIndex<ParamId::inject_chirp_period>, period));
+  set.set<ParamId::inject_amplitude>(raw_of(params::kIndex<ParamId::inject_amplitude>, options_.amplitude_V));
+  commit(set);
+  run(static_cast<std::uint32_t>(settle * period), nullptr, nullptr, nullptr);
+  const auto n = static_cast<std::size_t>(periods) * static_cast<std::size_t>(period);
+  std::vector<double> d, u, e;
+  d.reserve(n);
+  u.reserve(n);
+  e.reserve(n);
+  run(static_cast<std::uint32_t>(n), &d, &u, &e);
+  last_state_ = loop_->injection_state();
+  if (last_state_ != app::InjectionState::running)
+    throw std::runtime_error(
+        fmt::format("the chirp stopped (state {}): lower the amplitude", static_cast<int>(last_state_)));
+  return analyse_periodic(d, u, e, period, std::min(f0_Hz, f1_Hz), std::max(f0_Hz, f1_Hz));
+}
+
 FrfPoint model_point(const LoopModel& m, double f_Hz) {
   FrfPoint p;
   p.f_Hz = f_Hz;

@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <unsupported/Eigen/FFT>
+
 #include "hostlib/gnuplot.hpp"
 #include "hostlib/output_file.hpp"
 
@@ -113,6 +115,78 @@ FrfPoint analyse_sine(const std::vector<double>& d, const std::vector<double>& u
   p.coherence_u = coherence(D, U);
   p.coherence_e = coherence(D, E);
   return p;
+}
+
+std::vector<FrfPoint> analyse_periodic(const std::vector<double>& d, const std::vector<double>& u,
+                                       const std::vector<double>& e, int period, double f_min_Hz, double f_max_Hz,
+                                       double T_s) {
+  const std::size_t n = d.size();
+  if (u.size() != n || e.size() != n)
+    throw std::invalid_argument(
+        fmt::format("analyse_periodic: series of different lengths (d {}, u {}, e {})", n, u.size(), e.size()));
+  if (period < 2) throw std::invalid_argument(fmt::format("analyse_periodic: period {} samples", period));
+  const auto len = static_cast<std::size_t>(period);
+  const std::size_t blocks = n / len;
+  if (blocks < 1)
+    throw std::invalid_argument(fmt::format("analyse_periodic: {} samples hold less than one period ({})", n, period));
+  const double df = 1.0 / (static_cast<double>(period) * T_s);
+  const auto k_lo = static_cast<std::size_t>(std::max(1.0, std::ceil(f_min_Hz / df - 1e-9)));
+  const auto k_hi = static_cast<std::size_t>(std::min(static_cast<double>(len / 2), std::floor(f_max_Hz / df + 1e-9)));
+  if (k_hi < k_lo)
+    throw std::invalid_argument(
+        fmt::format("analyse_periodic: no DFT bin of {} samples between {} and {} Hz", period, f_min_Hz, f_max_Hz));
+  const std::size_t bins = k_hi - k_lo + 1;
+  std::vector<cd> sdd(bins), sud(bins), sed(bins);
+  std::vector<double> pdd(bins), puu(bins), pee(bins), ad(bins), au(bins), ae(bins);
+  Eigen::FFT<double> fft;
+  std::vector<double> seg(len);
+  std::vector<cd> D, U, E;
+  const auto transform = [&](const std::vector<double>& x, std::size_t first, std::vector<cd>& out) {
+    std::copy(x.begin() + static_cast<std::ptrdiff_t>(first), x.begin() + static_cast<std::ptrdiff_t>(first + len),
+              seg.begin());
+    fft.fwd(out, seg);
+  };
+  const double scale = 2.0 / static_cast<double>(len);  // bin -> amplitude of a sinusoid
+  for (std::size_t b = 0; b < blocks; ++b) {
+    transform(d, b * len, D);
+    transform(u, b * len, U);
+    transform(e, b * len, E);
+    for (std::size_t i = 0; i < bins; ++i) {
+      const std::size_t k = k_lo + i;
+      sdd[i] += std::norm(D[k]);
+      sud[i] += U[k] * std::conj(D[k]);
+      sed[i] += E[k] * std::conj(D[k]);
+      puu[i] += std::norm(U[k]);
+      pee[i] += std::norm(E[k]);
+      ad[i] += scale * std::abs(D[k]);
+      au[i] += scale * std::abs(U[k]);
+      ae[i] += scale * std::abs(E[k]);
+    }
+  }
+  std::vector<FrfPoint> out;
+  out.reserve(bins);
+  const double inv_blocks = 1.0 / static_cast<double>(blocks);
+  for (std::size_t i = 0; i < bins; ++i) {
+    const double dd = sdd[i].real();
+    if (!(dd > 0))
+      throw std::invalid_argument(
+          fmt::format("analyse_periodic: no excitation at {} Hz", static_cast<double>(k_lo + i) * df));
+    FrfPoint p;
+    p.f_Hz = static_cast<double>(k_lo + i) * df;
+    p.blocks = static_cast<int>(blocks);
+    p.cycles = static_cast<int>(blocks);
+    p.S = sud[i] / dd;
+    p.L = 1.0 / p.S - 1.0;
+    p.T = 1.0 - p.S;
+    p.P = sed[i] / sud[i];
+    p.coherence_u = puu[i] > 0 ? std::norm(sud[i]) / (dd * puu[i]) : 0.0;
+    p.coherence_e = pee[i] > 0 ? std::norm(sed[i]) / (dd * pee[i]) : 0.0;
+    p.d_amplitude = ad[i] * inv_blocks;
+    p.u_amplitude = au[i] * inv_blocks;
+    p.e_amplitude = ae[i] * inv_blocks;
+    out.push_back(p);
+  }
+  return out;
 }
 
 FrfMargins frf_margins(const std::vector<FrfPoint>& all, double min_coherence) {

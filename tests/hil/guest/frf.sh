@@ -1,7 +1,7 @@
 # Runs in the VM (busybox sh, cwd /work): servoctl frf against servo-fw (PID, constant reference,
 # write lock with a test key) and hil-plant (friction off, lockstep) over vcan0: refused on a
 # locked drive, a stepped sine of 10 points from 20 Hz to 3 kHz (+ refinement) with progress on
-# stderr, its CSV and printed margins left in out/ (the host compares them with the analytic loop:
+# stderr, then the chirp (--method chirp), their CSVs and printed margins left in out/ (the host compares them with the analytic loop:
 # tests/hil/frf_check.cpp), then refused on a moving reference and on a latched fault.
 #   sh frf.sh POINTS REFINE
 set -u
@@ -36,6 +36,17 @@ n=$(grep -c "^servoctl frf: [0-9]*/$points .* Hz  |L| .* coherence" out/frf_prog
 [ "$n" -ge "$points" ] && ok "progress: $n lines on stderr, e.g. '$(sed -n 3p out/frf_progress.txt)'" \
   || { fail "progress: $n point lines, expected >= $points"; cat out/frf_progress.txt; }
 [ "$(grep -c '^[0-9]' out/frf.csv)" -eq "$n" ] && ok "CSV: one row per measured point ($n)" || { fail "CSV rows"; cat out/frf.csv; }
+
+# The chirp: the drive's periodic sweep 20 Hz -> 3 kHz, 4 periods of 4096 samples (a capture each,
+# the first with the settling), H1 per DFT bin. (--timeout-ms 3000: under load the VM's drive
+# answered the first request after the last capture in more than the default 500 ms.)
+t0=$(now)
+./servoctl --timeout-ms 3000 frf --method chirp --out out/chirp.csv --wait-s 120 > out/chirp_stdout.txt 2>out/chirp_progress.txt; s=$?
+t1=$(now)
+echo "servoctl frf --method chirp: $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s in the VM" > out/chirp_wall.txt
+[ $s -eq 0 ] && ok "chirp: $(cat out/chirp_wall.txt); $(head -1 out/chirp_stdout.txt)" || { fail "chirp exit $s"; cat out/chirp_progress.txt out/chirp_stdout.txt; }
+grep -q "^servoctl frf: chirp capture 4: 4/4 periods" out/chirp_progress.txt && ok "chirp progress: $(tail -1 out/chirp_progress.txt)" \
+  || { fail "chirp progress"; cat out/chirp_progress.txt; }
 
 # A moving reference: refused naming it, nothing applied. Then a latched fault: a square reference
 # to offset + amplitude = 100 um, beyond the LDV's ADC range (+-80 um), latches the ADC over-range

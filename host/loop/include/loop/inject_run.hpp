@@ -48,6 +48,10 @@ class SimulatedFrf {
 
   // One stepped-sine point at (the firmware's rounding of) f.
   FrfPoint measure(double f_Hz);
+  // A chirp (inject_kind 3): f0 -> f1 linear in time over `period` samples, repeated; `settle`
+  // whole periods dropped, `periods` analysed (analyse_periodic, every bin from f0 to f1).
+  // The amplitude is options.amplitude_V (constant: a chirp is not shaped).
+  std::vector<FrfPoint> measure_chirp(double f0_Hz, double f1_Hz, int period, int periods, int settle = 1);
   // The injection state after the last point (a stop is an error for the measurement).
   app::InjectionState last_state() const { return last_state_; }
   std::uint32_t samples_run() const { return drive_.index(); }

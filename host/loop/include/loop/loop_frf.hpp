@@ -42,6 +42,19 @@ struct FrfPoint {
 FrfPoint analyse_sine(const std::vector<double>& d, const std::vector<double>& u, const std::vector<double>& e,
                       double f_Hz, double T_s = 1e-4, int blocks = 4);
 
+// A periodic excitation (the firmware's chirp, inject_kind 3: one sweep f0 -> f1 per `period`
+// samples, repeated): the series (after settling) cut into whole periods, each period's DFT
+// (no leakage: the steady-state response repeats with the excitation), and per DFT bin k
+// (f = k / (period T_s)) inside [f_min_Hz, f_max_Hz] the H1 estimates over the periods:
+// S = sum U D* / sum |D|^2, P = sum E D* / sum U D* (d as the instrument: unbiased by the loop's
+// noise), L = 1 / S - 1, T = 1 - S, and the coherences of d->u and d->e over the periods (1 for
+// a single period). The periods may come from several captures (the estimates are the same
+// for any shift of a block inside the period). `blocks_d` etc. hold whole periods, back to back.
+// Throws std::invalid_argument for fewer samples than one period or bins without excitation.
+std::vector<FrfPoint> analyse_periodic(const std::vector<double>& d, const std::vector<double>& u,
+                                       const std::vector<double>& e, int period, double f_min_Hz, double f_max_Hz,
+                                       double T_s = 1e-4);
+
 // Crossover and margins from measured points sorted by frequency (log-frequency interpolation
 // between neighbours; points with coherence below min_coherence are skipped).
 struct FrfMargins {
