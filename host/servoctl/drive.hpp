@@ -156,6 +156,11 @@ class Drive {
   // Sends f and waits for the first classic standard frame `match` accepts (others are skipped).
   template <class Match>
   void exchange(const hal::CanFrame& f, Match match) {
+    // Drop what queued up since the last request: the answers to the telemetry link's own
+    // requests (capture ARM / UPLOAD share the response id) fill this socket's queue during a
+    // long capture, and a full queue loses the answer this request waits for.
+    for (hal::CanFrame stale; can_.receive(stale);) {
+    }
     send_and_wait(can_, f, node_, timeout_,
                   [&](const hal::CanFrame& in) { return !in.extended && !in.fd && match(in); });
   }

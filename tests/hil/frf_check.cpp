@@ -75,11 +75,11 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--quiet") {
       quiet = true;
-    } else if ((a == "--png" || a == "--min-points") && i + 1 < argc) {
-      if (a == "--png")
-        png = argv[++i];
-      else
-        min_points = std::stoi(argv[++i]);
+    } else if ((a == "--png" || a == "--min-points" || a == "--title") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (a == "--png") png = v;
+      if (a == "--title") title = v;
+      if (a == "--min-points") min_points = std::stoi(v);
     } else {
       std::fprintf(stderr, "frf_check: unknown option or missing value: %s\n", argv[i]);
       return 2;

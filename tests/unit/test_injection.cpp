@@ -98,6 +98,36 @@ TEST(Injection, PrbsIsTwoLevelWithAFullPeriod) {
   }
 }
 
+// The chirp: d = A sin(phase) with the phase step growing linearly from f0 to f1 over a period,
+// restarting at f0 and phase 0 every period (the same samples each period), and added to u.
+TEST(Injection, ChirpSweepsLinearlyAndRepeatsEveryPeriod) {
+  auto set = pid_set();
+  set.set<ParamId::inject_kind>(3);
+  set.set<ParamId::inject_amplitude>(volts_raw(0.2));
+  set.set<ParamId::inject_chirp_f0>(hz_raw(100));
+  set.set<ParamId::inject_chirp_f1>(hz_raw(2100));
+  set.set<ParamId::inject_chirp_period>(1000);
+  app::ServoLoop loop;
+  ASSERT_EQ(loop.stage(set).status, ParamStatus::ok);
+  std::vector<std::int32_t> d;
+  double phase = 0;  // turns
+  for (int k = 0; k < 3000; ++k) {
+    loop.step(counts_at(k));
+    d.push_back(loop.last().d.raw);
+    const int i = k % 1000;
+    if (i == 0) phase = 0;
+    // f_i = f0 + (f1 - f0) i / N: the phase is the sum of the earlier steps.
+    const double expected = 0.2 * std::sin(2 * std::numbers::pi * phase);
+    ASSERT_NEAR(std::ldexp(d.back(), -27), expected, 2e-4) << k;
+    phase += (100 + 2000.0 * i / 1000) * 1e-4;
+  }
+  for (int k = 0; k < 2000; ++k) ASSERT_EQ(d[static_cast<std::size_t>(k)], d[static_cast<std::size_t>(k + 1000)]) << k;
+  EXPECT_EQ(loop.injection_state(), app::InjectionState::running);
+  // A period out of the table's range is refused at the commit.
+  set.set<ParamId::inject_chirp_period>(10);
+  EXPECT_EQ(loop.stage(set).status, ParamStatus::out_of_range);
+}
+
 TEST(Injection, RefusedWithTheControllerOffOrAnAmplitudeAboveHalfTheDacRange) {
   auto set = pid_set();
   set.set<ParamId::inject_kind>(1);
